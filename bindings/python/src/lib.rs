@@ -1,0 +1,76 @@
+//! `pointillist._core`: the thin PyO3 layer over the `pointillist` crate.
+
+mod arrays;
+mod detach;
+mod errors;
+mod sequence;
+mod warp;
+
+use pointillist::seed::{Seed, Stream};
+use pyo3::prelude::*;
+
+/// Derives the child seed of `seed` for a stream ("replicate", "axis", …) and index.
+#[pyfunction]
+fn derive_seed(seed: u64, stream: &str, index: u64) -> PyResult<u64> {
+    let s = match stream {
+        "replicate" => Stream::Replicate,
+        "axis" => Stream::Axis,
+        "block" => Stream::Block,
+        _ => {
+            return Err(errors::ParameterError::new_err(format!(
+                "invalid stream: {stream:?} is not one of replicate, axis, block"
+            )))
+        }
+    };
+    Ok(Seed(seed).derive(s, index).0)
+}
+
+/// The first `count` primes.
+#[pyfunction]
+fn primes(count: usize) -> Vec<u32> {
+    pointillist::sequence::primes(count.min(1_000_000))
+}
+
+/// The Faure base (smallest prime ≥ max(dim, 2)).
+#[pyfunction]
+fn faure_base(dim: usize) -> u32 {
+    pointillist::sequence::faure_base(dim)
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("ParameterError", py.get_type::<errors::ParameterError>())?;
+    m.add("SOBOL_MAX_DIM", pointillist::sequence::SOBOL_MAX_DIM)?;
+    m.add("HALTON_MAX_DIM", pointillist::sequence::HALTON_MAX_DIM)?;
+    m.add("NIEDERREITER_MAX_DIM", pointillist::sequence::NIEDERREITER_MAX_DIM)?;
+    m.add("FAURE_MAX_DIM", pointillist::sequence::faure::FAURE_MAX_DIM)?;
+    m.add("BINARY_SCRAMBLES", pointillist::sequence::select::BINARY_SCRAMBLES.to_vec())?;
+    m.add("BASE_B_SCRAMBLES", pointillist::sequence::select::BASE_B_SCRAMBLES.to_vec())?;
+    m.add("VERSION", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(derive_seed, m)?)?;
+    m.add_function(wrap_pyfunction!(primes, m)?)?;
+    m.add_function(wrap_pyfunction!(faure_base, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::sobol, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::niederreiter, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::digital_net_b2, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::digital_net, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::halton, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::faure, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::van_der_corput, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::hammersley, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::kronecker, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::rank1_lattice, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::fibonacci, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::white_noise, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::grid, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::stratified, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::latin_hypercube, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence::generator_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(warp::disk_concentric, m)?)?;
+    m.add_function(wrap_pyfunction!(warp::hemisphere_cosine, m)?)?;
+    m.add_function(wrap_pyfunction!(warp::sphere_equal_area, m)?)?;
+    m.add_function(wrap_pyfunction!(warp::triangle_low_distortion, m)?)?;
+    m.add_function(wrap_pyfunction!(warp::gaussian, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,234 @@
+//! Bindings of `pointillist::sequence` and `pointillist::pointset`:
+//! extract → build and fill in the core without the GIL → move into NumPy.
+
+use crate::arrays::points_to_numpy;
+use crate::detach::run;
+use numpy::{PyArray2, PyReadonlyArray3};
+use pointillist::sampler::{base_arg, dim_arg, non_negative, window, Sampler, Sequence};
+use pointillist::sequence::select;
+use pointillist::Error;
+use numpy::PyUntypedArrayMethods;
+use pyo3::prelude::*;
+
+fn fill_window(seq: &dyn Sequence, start: i128, n: i128) -> Result<pointillist::points::PointSet, Error> {
+    let start = non_negative("start", start)?;
+    let n = non_negative("n", n)?;
+    let n = usize::try_from(n).map_err(|_| Error::param("n", format!("{n} does not fit in memory")))?;
+    window(seq, start, n)
+}
+
+fn vec_arg(z: Option<Vec<i64>>) -> Result<Option<Vec<u64>>, Error> {
+    z.map(|v| v.into_iter().map(|x| non_negative("generating_vector", x as i128)).collect()).transpose()
+}
+
+fn whole(s: &dyn Sampler, n: i128) -> Result<pointillist::points::PointSet, Error> {
+    let n = non_negative("n", n)?;
+    let n = usize::try_from(n).map_err(|_| Error::param("n", format!("{n} does not fit in memory")))?;
+    s.sample(n)
+}
+
+/// Points `start..start+n` of Sobol'.
+#[pyfunction]
+#[pyo3(signature = (dim, scramble, seed, order, shuffle, start, n))]
+#[allow(clippy::too_many_arguments)]
+pub fn sobol<'py>(
+    py: Python<'py>,
+    dim: i64,
+    scramble: &str,
+    seed: u64,
+    order: &str,
+    shuffle: bool,
+    start: i128,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || fill_window(&*select::sobol(dim_arg(dim)?, scramble, seed, order, shuffle)?, start, n))?;
+    points_to_numpy(py, p)
+}
+
+/// Points `start..start+n` of Niederreiter (base 2).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+pub fn niederreiter<'py>(
+    py: Python<'py>,
+    dim: i64,
+    scramble: &str,
+    seed: u64,
+    order: &str,
+    shuffle: bool,
+    start: i128,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || fill_window(&*select::niederreiter(dim_arg(dim)?, scramble, seed, order, shuffle)?, start, n))?;
+    points_to_numpy(py, p)
+}
+
+/// Points of a base-2 digital net from `(dim, rows, cols)` bit matrices.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+pub fn digital_net_b2<'py>(
+    py: Python<'py>,
+    matrices: PyReadonlyArray3<'py, u8>,
+    scramble: &str,
+    seed: u64,
+    order: &str,
+    shuffle: bool,
+    start: i128,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let shape = matrices.shape().to_vec();
+    let bits = matrices.as_slice().map_err(|_| crate::errors::ParameterError::new_err("matrices must be C-contiguous"))?;
+    let p = run(py, || {
+        fill_window(&*select::digital_net_b2(bits, shape[0], shape[1], shape[2], scramble, seed, order, shuffle)?, start, n)
+    })?;
+    points_to_numpy(py, p)
+}
+
+/// Points of a prime-base digital net from `(dim, rows, cols)` digit matrices.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+pub fn digital_net<'py>(
+    py: Python<'py>,
+    base: i64,
+    matrices: PyReadonlyArray3<'py, u32>,
+    scramble: &str,
+    seed: u64,
+    start: i128,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let shape = matrices.shape().to_vec();
+    let m = matrices.as_slice().map_err(|_| crate::errors::ParameterError::new_err("matrices must be C-contiguous"))?;
+    let p = run(py, || fill_window(&*select::digital_net(base_arg(base)?, m, shape[0], shape[1], shape[2], scramble, seed)?, start, n))?;
+    points_to_numpy(py, p)
+}
+
+/// Points `start..start+n` of Halton.
+#[pyfunction]
+pub fn halton<'py>(py: Python<'py>, dim: i64, scramble: &str, seed: u64, start: i128, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || fill_window(&*select::halton(dim_arg(dim)?, scramble, seed)?, start, n))?;
+    points_to_numpy(py, p)
+}
+
+/// Points `start..start+n` of Faure.
+#[pyfunction]
+pub fn faure<'py>(py: Python<'py>, dim: i64, scramble: &str, seed: u64, start: i128, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || fill_window(&*select::faure(dim_arg(dim)?, scramble, seed)?, start, n))?;
+    points_to_numpy(py, p)
+}
+
+/// Points `start..start+n` of van der Corput in `base`.
+#[pyfunction]
+pub fn van_der_corput<'py>(py: Python<'py>, base: i64, scramble: &str, seed: u64, start: i128, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || fill_window(&*select::van_der_corput(base_arg(base)?, scramble, seed)?, start, n))?;
+    points_to_numpy(py, p)
+}
+
+/// The n-point Hammersley set with radical-inverse `bases`.
+#[pyfunction]
+pub fn hammersley<'py>(py: Python<'py>, bases: Vec<i64>, scramble: &str, seed: u64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || whole(&*select::hammersley(&bases.iter().map(|&b| base_arg(b)).collect::<Result<Vec<_>, _>>()?, scramble, seed)?, n))?;
+    points_to_numpy(py, p)
+}
+
+/// Points `start..start+n` of a Kronecker sequence (R_d unless `alpha`).
+#[pyfunction]
+#[pyo3(signature = (dim, alpha, randomize, seed, start, n))]
+pub fn kronecker<'py>(
+    py: Python<'py>,
+    dim: i64,
+    alpha: Option<Vec<f64>>,
+    randomize: &str,
+    seed: u64,
+    start: i128,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || fill_window(&*select::kronecker(dim_arg(dim)?, alpha.as_deref(), randomize, seed)?, start, n))?;
+    points_to_numpy(py, p)
+}
+
+/// The n-point rank-1 lattice (vector `z` or Korobov `a` in `dim` dimensions).
+#[pyfunction]
+#[pyo3(signature = (z, korobov, dim, randomize, seed, n))]
+pub fn rank1_lattice<'py>(
+    py: Python<'py>,
+    z: Option<Vec<i64>>,
+    korobov: Option<i64>,
+    dim: i64,
+    randomize: &str,
+    seed: u64,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || whole(&*select::rank1_lattice(vec_arg(z)?, korobov.map(|a| Ok::<_, Error>((dim_arg(dim)?, non_negative("korobov", a as i128)?))).transpose()?, randomize, seed)?, n))?;
+    points_to_numpy(py, p)
+}
+
+/// The n-point 2D Fibonacci lattice.
+#[pyfunction]
+pub fn fibonacci<'py>(py: Python<'py>, randomize: &str, seed: u64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || whole(&*select::fibonacci(randomize, seed)?, n))?;
+    points_to_numpy(py, p)
+}
+
+/// n white-noise points.
+#[pyfunction]
+pub fn white_noise<'py>(py: Python<'py>, dim: i64, seed: u64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || whole(&pointillist::pointset::WhiteNoise::new(dim_arg(dim)?, pointillist::seed::Seed(seed))?, n))?;
+    points_to_numpy(py, p)
+}
+
+/// The regular grid of n = k^dim cell centres.
+#[pyfunction]
+pub fn grid<'py>(py: Python<'py>, dim: i64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || whole(&pointillist::pointset::Grid::new(dim_arg(dim)?)?, n))?;
+    points_to_numpy(py, p)
+}
+
+/// Jittered sampling of n = k^dim points.
+#[pyfunction]
+pub fn stratified<'py>(py: Python<'py>, dim: i64, seed: u64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || whole(&pointillist::pointset::Stratified::new(dim_arg(dim)?, pointillist::seed::Seed(seed))?, n))?;
+    points_to_numpy(py, p)
+}
+
+/// Latin hypercube (N-rooks) sampling.
+#[pyfunction]
+pub fn latin_hypercube<'py>(py: Python<'py>, dim: i64, seed: u64, centered: bool, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || {
+        whole(&pointillist::pointset::LatinHypercube::new(dim_arg(dim)?, pointillist::seed::Seed(seed), centered)?, n)
+    })?;
+    points_to_numpy(py, p)
+}
+
+/// Generator columns (`dim × 32` uint32 words, column j = image of index
+/// bit j, MSB-first) of a base-2 construction, after any linear scrambling.
+#[pyfunction]
+pub fn generator_columns<'py>(
+    py: Python<'py>,
+    name: &str,
+    dim: i64,
+    scramble: &str,
+    seed: u64,
+) -> PyResult<Bound<'py, numpy::PyArray2<u32>>> {
+    use pointillist::scramble::{Lms, Unscrambled};
+    use pointillist::sequence::DigitalNetB2;
+    let cols = run(py, || {
+        let raw = match name {
+            "sobol" => pointillist::sequence::sobol_columns(dim_arg(dim)?)?,
+            "niederreiter" => pointillist::sequence::niederreiter::niederreiter_columns(dim_arg(dim)?)?,
+            _ => return Err(Error::param("name", format!("{name:?} is not one of sobol, niederreiter"))),
+        };
+        let order = pointillist::sequence::Order::Natural;
+        let cols = match scramble {
+            "none" => DigitalNetB2::from_columns("sobol", raw, 32, &Unscrambled, order, None)?.columns().to_vec(),
+            "lms" => DigitalNetB2::from_columns("sobol", raw, 32, &Lms::new(pointillist::seed::Seed(seed)), order, None)?
+                .columns()
+                .to_vec(),
+            _ => return Err(Error::param("scramble", format!("{scramble:?} is not one of none, lms"))),
+        };
+        Ok(cols)
+    })?;
+    let flat: Vec<u32> = cols.iter().flat_map(|c| c.iter().copied()).collect();
+    let arr = numpy::ndarray::Array2::from_shape_vec((cols.len(), 32), flat)
+        .map_err(|e| crate::errors::ParameterError::new_err(e.to_string()))?;
+    Ok(numpy::IntoPyArray::into_pyarray(arr, py))
+}
+

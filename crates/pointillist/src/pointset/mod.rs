@@ -1,0 +1,45 @@
+//! Whole-set samplers: the points depend on `n` (no random access).
+
+mod grid;
+mod hammersley;
+mod latin_hypercube;
+mod rank1_lattice;
+mod stratified;
+mod white_noise;
+
+pub use grid::Grid;
+pub use hammersley::Hammersley;
+pub use latin_hypercube::LatinHypercube;
+pub use rank1_lattice::{fibonacci_numbers, FibonacciLattice, Rank1Lattice};
+pub use stratified::Stratified;
+pub use white_noise::WhiteNoise;
+
+use crate::error::Error;
+
+/// Allocates `n × dim` zeros, refusing sizes that overflow.
+pub(crate) fn alloc(n: usize, dim: usize) -> Result<Vec<f64>, Error> {
+    let len = n
+        .checked_mul(dim)
+        .ok_or_else(|| Error::param("n", format!("{n} points of dim {dim} overflow memory")))?;
+    Ok(vec![0.0; len])
+}
+
+/// The integer k with k^dim = n, if there is one.
+pub(crate) fn exact_root(n: usize, dim: usize) -> Option<usize> {
+    if n == 0 {
+        return Some(0);
+    }
+    let guess = (n as f64).powf(1.0 / dim as f64).round() as usize;
+    (guess.saturating_sub(1)..=guess + 1).find(|&k| k > 0 && k.checked_pow(dim as u32) == Some(n))
+}
+
+/// Error for an `n` that is not a perfect `dim`-th power, naming the nearest valid sizes.
+pub(crate) fn not_a_power(sampler: &str, n: usize, dim: usize) -> Error {
+    let k = (n as f64).powf(1.0 / dim as f64).floor().max(1.0) as usize;
+    let lo = k.saturating_pow(dim as u32);
+    let hi = (k + 1).saturating_pow(dim as u32);
+    Error::param(
+        "n",
+        format!("{sampler} needs n = k^{dim} points (one per cell of a k^{dim} grid); {n} is not, nearest are {lo} and {hi}"),
+    )
+}

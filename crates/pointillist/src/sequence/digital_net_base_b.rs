@@ -1,0 +1,288 @@
+//! The base-b digit engine shared by Halton, Faure, van der Corput,
+//! Hammersley and user generator matrices in prime bases.
+
+use crate::error::Error;
+use crate::points::PointSet;
+use crate::sampler::{check_window, prefix, Sampler, Sequence, CHUNK, ONE_MINUS_EPSILON};
+use crate::scramble::DigitPermuter;
+use rayon::prelude::*;
+
+/// The first `count` primes.
+pub fn primes(count: usize) -> Vec<u32> {
+    let mut out: Vec<u32> = Vec::with_capacity(count);
+    let mut c = 2u32;
+    while out.len() < count {
+        if out.iter().take_while(|&&p| p * p <= c).all(|&p| c % p != 0) {
+            out.push(c);
+        }
+        c += 1;
+    }
+    out
+}
+
+/// Whether `b` is prime.
+pub fn is_prime(b: u64) -> bool {
+    if b < 2 {
+        return false;
+    }
+    let mut p = 2u64;
+    while p * p <= b {
+        if b % p == 0 {
+            return false;
+        }
+        p += 1;
+    }
+    true
+}
+
+/// Number of base-b output digits: the largest D with b^D ≤ 2^53, so the
+/// digit numerator and b^D are exact in `f64`.
+pub fn output_digits(base: u32) -> usize {
+    let mut d = 0;
+    let mut p: u64 = 1;
+    while p.saturating_mul(base as u64) <= 1u64 << 53 {
+        p *= base as u64;
+        d += 1;
+    }
+    d
+}
+
+/// Number of base-b digits of an index below 2^32 (capped at `max`).
+pub fn index_digits(base: u32, max: usize) -> usize {
+    let mut k = 0;
+    let mut p: u64 = 1;
+    while p < 1u64 << 32 && k < max {
+        p *= base as u64;
+        k += 1;
+    }
+    k
+}
+
+/// One coordinate of a base-b construction.
+#[derive(Debug, Clone)]
+pub struct RadicalAxis<A> {
+    base: u32,
+    /// Index digits used (columns of the matrix).
+    cols: usize,
+    /// Output digits (rows of the matrix).
+    rows: usize,
+    /// `rows × cols` generator matrix, or `None` for the identity (radical inverse).
+    matrix: Option<Vec<u32>>,
+    /// Place values b^(rows−1−k) of output digit k.
+    place: Vec<u64>,
+    /// b^rows as f64 (exact).
+    scale: f64,
+    state: A,
+}
+
+/// Description of one coordinate before scrambling.
+#[derive(Debug, Clone)]
+pub struct AxisSpec {
+    /// Prime base of the coordinate.
+    pub base: u32,
+    /// Generator matrix `rows × cols` (row-major), or `None` for the identity.
+    pub matrix: Option<(Vec<u32>, usize, usize)>,
+}
+
+/// A base-b digital construction with a digit permuter `P`.
+///
+/// Coordinate a of point i: write i in base b_a (digits i_0, i_1, … from the
+/// least significant), form the output digits y = C_a · (i_0, i_1, …) mod b_a
+/// (y_k has weight b_a^{−k−1}; C_a = identity gives the radical inverse),
+/// apply the permuter to y, and return Σ_k y_k b_a^{rows−1−k} / b_a^{rows}, a
+/// correctly rounded `f64` below 1.0.
+#[derive(Debug, Clone)]
+pub struct DigitalNetBaseB<P: DigitPermuter> {
+    name: &'static str,
+    axes: Vec<RadicalAxis<P::Axis>>,
+    max_points: u64,
+}
+
+impl<P: DigitPermuter> DigitalNetBaseB<P>
+{
+    /// Builds the construction from per-axis specs.
+    ///
+    /// `max_points` is the number of distinct points (b^m for an m-column net).
+    ///
+    /// # Errors
+    /// [`Error::Parameter`] for a non-prime base, a matrix with more rows than
+    /// the precision allows, or entries outside 0..base.
+    pub fn new(name: &'static str, specs: Vec<AxisSpec>, permuter: &P, max_points: u64) -> Result<Self, Error> {
+        let mut axes = Vec::with_capacity(specs.len());
+        for (a, spec) in specs.into_iter().enumerate() {
+            let base = spec.base;
+            if !is_prime(base as u64) {
+                return Err(Error::param("base", format!("{base} is not a prime")));
+            }
+            let precision = output_digits(base);
+            let (mut matrix, rows, cols) = match spec.matrix {
+                Some((mut m, r, c)) => {
+                    if r == 0 || r > precision || c == 0 || c > 64 || m.len() != r * c {
+                        return Err(Error::param(
+                            "matrices",
+                            format!(
+                                "base-{base} matrices need 1..={precision} rows and 1..=64 columns, got {r} × {c} ({} entries)",
+                                m.len()
+                            ),
+                        ));
+                    }
+                    if let Some(bad) = m.iter().find(|&&v| v >= base) {
+                        return Err(Error::param("matrices", format!("entry {bad} is not a digit of base {base}")));
+                    }
+                    // Zero rows below the given ones: those digits are 0 before scrambling.
+                    m.resize(precision * c, 0);
+                    (Some(m), precision, c)
+                }
+                None => (None, precision, index_digits(base, precision)),
+            };
+            if !P::IDENTITY && matrix.is_none() {
+                // Linear scramblers need the explicit identity.
+                let mut m = vec![0u32; rows * cols];
+                for k in 0..cols.min(rows) {
+                    m[k * cols + k] = 1;
+                }
+                matrix = Some(m);
+            }
+            let mut mat = matrix.unwrap_or_default();
+            let state = permuter.axis(a, base, &mut mat, rows, cols);
+            let matrix = if mat.is_empty() { None } else { Some(mat) };
+            let mut place = vec![0u64; rows];
+            let mut p = 1u64;
+            for k in (0..rows).rev() {
+                place[k] = p;
+                p *= base as u64;
+            }
+            axes.push(RadicalAxis { base, cols, rows, matrix, place, scale: p as f64, state });
+        }
+        if axes.is_empty() {
+            return Err(Error::Dim { sampler: name, dim: 0, max: usize::MAX });
+        }
+        Ok(Self { name, axes, max_points })
+    }
+
+    /// Output digits of coordinate `a` at `index`, MSB first, into `digits`.
+    #[inline]
+    fn digits(&self, a: usize, index: u64, digits: &mut [u32; 64]) -> usize {
+        let ax = &self.axes[a];
+        let b = ax.base as u64;
+        let mut i = index;
+        let mut idx = [0u32; 64];
+        let mut len = 0;
+        while i != 0 && len < ax.cols {
+            idx[len] = (i % b) as u32;
+            i /= b;
+            len += 1;
+        }
+        match &ax.matrix {
+            None => {
+                digits[..len].copy_from_slice(&idx[..len]);
+                digits[len..ax.rows].fill(0);
+            }
+            Some(m) => {
+                for r in 0..ax.rows {
+                    let row = &m[r * ax.cols..(r + 1) * ax.cols];
+                    let mut acc = 0u64;
+                    for (c, &d) in idx[..len].iter().enumerate() {
+                        acc += row[c] as u64 * d as u64;
+                    }
+                    digits[r] = (acc % b) as u32;
+                }
+            }
+        }
+        P::apply(&ax.state, ax.base, &mut digits[..ax.rows]);
+        ax.rows
+    }
+
+    #[inline]
+    fn value(&self, a: usize, index: u64) -> f64 {
+        let mut digits = [0u32; 64];
+        let rows = self.digits(a, index, &mut digits);
+        let ax = &self.axes[a];
+        let num: u64 = digits[..rows].iter().zip(&ax.place).map(|(&d, &p)| d as u64 * p).sum();
+        (num as f64 / ax.scale).min(ONE_MINUS_EPSILON)
+    }
+
+    /// The base of each coordinate.
+    pub fn bases(&self) -> Vec<u32> {
+        self.axes.iter().map(|a| a.base).collect()
+    }
+
+    /// Unscrambled radical-inverse fill with carry propagation: O(1)
+    /// amortised per coordinate, bit-identical to `point`.
+    fn fill_radical_chunk(&self, first: u64, chunk: &mut [f64]) {
+        let dim = self.axes.len();
+        for (a, ax) in self.axes.iter().enumerate() {
+            let b = ax.base;
+            let mut digits = [0u32; 64];
+            let mut i = first;
+            let mut k = 0;
+            while i != 0 {
+                digits[k] = (i % b as u64) as u32;
+                i /= b as u64;
+                k += 1;
+            }
+            let mut num: u64 = digits[..ax.rows].iter().zip(&ax.place).map(|(&d, &p)| d as u64 * p).sum();
+            for row in chunk.chunks_exact_mut(dim) {
+                row[a] = (num as f64 / ax.scale).min(ONE_MINUS_EPSILON);
+                let mut k = 0;
+                loop {
+                    if digits[k] + 1 < b {
+                        digits[k] += 1;
+                        num += ax.place[k];
+                        break;
+                    }
+                    num -= (b - 1) as u64 * ax.place[k];
+                    digits[k] = 0;
+                    k += 1;
+                    if k >= ax.rows {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl<P: DigitPermuter> Sampler for DigitalNetBaseB<P>
+{
+    fn dim(&self) -> usize {
+        self.axes.len()
+    }
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn sample(&self, n: usize) -> Result<PointSet, Error> {
+        prefix(self, n)
+    }
+}
+
+impl<P: DigitPermuter> Sequence for DigitalNetBaseB<P>
+{
+    fn max_points(&self) -> u64 {
+        self.max_points
+    }
+
+    fn point(&self, index: u64, out: &mut [f64]) {
+        debug_assert!(index < self.max_points);
+        for (a, o) in out.iter_mut().enumerate() {
+            *o = self.value(a, index);
+        }
+    }
+
+    fn fill(&self, start: u64, out: &mut [f64]) -> Result<(), Error> {
+        check_window(self, start, out.len())?;
+        let dim = self.axes.len();
+        let radical = P::IDENTITY && self.axes.iter().all(|a| a.matrix.is_none());
+        out.par_chunks_mut(dim * CHUNK).enumerate().for_each(|(c, chunk)| {
+            let first = start + (c * CHUNK) as u64;
+            if radical {
+                self.fill_radical_chunk(first, chunk);
+            } else {
+                for (k, p) in chunk.chunks_exact_mut(dim).enumerate() {
+                    self.point(first + k as u64, p);
+                }
+            }
+        });
+        Ok(())
+    }
+}

@@ -1,0 +1,53 @@
+"""pointillist: point sampling for Monte Carlo and quasi-Monte Carlo integration.
+
+>>> import pointillist
+>>> x = pointillist.Sobol(3, rng=7).sample_base2(10)
+>>> x.shape, bool(((x >= 0) & (x < 1)).all())
+((1024, 3), True)
+"""
+
+from __future__ import annotations
+
+from pointillist import io, warp
+from pointillist._core import VERSION as __version__
+from pointillist.errors import BalanceWarning, ConvergenceWarning, ParameterError
+from pointillist.pointset import Fibonacci, Grid, Hammersley, LatinHypercube, Rank1Lattice, Stratified, WhiteNoise
+from pointillist.registry import ALL_SAMPLERS
+from pointillist.sampler import Sampler, Sequence
+from pointillist.sequence import (
+    DigitalNet,
+    DigitalNetB2,
+    Faure,
+    Halton,
+    Kronecker,
+    Niederreiter,
+    Sobol,
+    VanDerCorput,
+)
+
+__all__ = [
+    "ALL_SAMPLERS",
+    "BalanceWarning",
+    "ConvergenceWarning",
+    "DigitalNet",
+    "DigitalNetB2",
+    "Faure",
+    "Fibonacci",
+    "Grid",
+    "Halton",
+    "Hammersley",
+    "Kronecker",
+    "LatinHypercube",
+    "Niederreiter",
+    "ParameterError",
+    "Rank1Lattice",
+    "Sampler",
+    "Sequence",
+    "Sobol",
+    "Stratified",
+    "VanDerCorput",
+    "WhiteNoise",
+    "__version__",
+    "io",
+    "warp",
+]

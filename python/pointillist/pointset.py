@@ -1,0 +1,252 @@
+"""Whole-set samplers: the points depend on ``n`` (no random access)."""
+
+from __future__ import annotations
+
+from typing import Any, Dict, Literal, Optional, Sequence as Seq
+
+import numpy as np
+
+from pointillist import _core
+from pointillist._rng import RngLike
+from pointillist.errors import ParameterError
+from pointillist.sampler import Sampler, _as_int
+
+__all__ = [
+    "WhiteNoise",
+    "Grid",
+    "Stratified",
+    "LatinHypercube",
+    "Hammersley",
+    "Rank1Lattice",
+    "Fibonacci",
+]
+
+
+class WhiteNoise(Sampler):
+    """Independent uniform points (plain Monte Carlo), seeded and thread-count independent.
+
+    References
+    ----------
+    .. [1] N. Metropolis, S. Ulam (1949). J. Amer. Statist. Assoc. 44(247):335–341.
+    """
+
+    name = "white_noise"
+    randomizations = ("random",)
+
+    def __init__(self, dim: int, *, rng: RngLike = None) -> None:
+        self.dim = _as_int("dim", dim)
+        self._init_seed(rng, True)
+        self._sample(0)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return _core.white_noise(self.dim, self.seed or 0, n)
+
+
+class Grid(Sampler):
+    """The regular grid of cell centres; ``n`` must be ``k**dim``."""
+
+    name = "grid"
+
+    def __init__(self, dim: int, *, rng: RngLike = None) -> None:
+        self.dim = _as_int("dim", dim)
+        self._init_seed(rng, False)
+        self._sample(0)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return _core.grid(self.dim, n)
+
+
+class Stratified(Sampler):
+    """Jittered sampling: one uniform point per cell of a ``k**dim`` grid (``n = k**dim``).
+
+    References
+    ----------
+    .. [1] R. L. Cook (1986). Stochastic sampling in computer graphics. ACM TOG 5(1):51–72.
+    """
+
+    name = "stratified"
+    randomizations = ("random",)
+
+    def __init__(self, dim: int, *, rng: RngLike = None) -> None:
+        self.dim = _as_int("dim", dim)
+        self._init_seed(rng, True)
+        self._sample(0)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return _core.stratified(self.dim, self.seed or 0, n)
+
+
+class LatinHypercube(Sampler):
+    """Latin hypercube / N-rooks sampling: one point per row and column stratum.
+
+    Parameters
+    ----------
+    centered : bool
+        Put each point at its stratum's centre instead of jittering it.
+
+    References
+    ----------
+    .. [1] M. D. McKay, R. J. Beckman, W. J. Conover (1979). Technometrics 21(2):239–245.
+    """
+
+    name = "latin_hypercube"
+    randomizations = ("random",)
+
+    def __init__(self, dim: int, *, centered: bool = False, rng: RngLike = None) -> None:
+        self.dim = _as_int("dim", dim)
+        self.centered = bool(centered)
+        self._init_seed(rng, True)
+        self._sample(0)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim, "centered": self.centered}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return _core.latin_hypercube(self.dim, self.seed or 0, self.centered, n)
+
+
+class Hammersley(Sampler):
+    """The Hammersley set (i/n, φ_b1(i), ...); radical-inverse bases default to the first primes.
+
+    References
+    ----------
+    .. [1] J. M. Hammersley (1960). Ann. New York Acad. Sci. 86(3):844–874.
+    """
+
+    name = "hammersley"
+    randomizations = tuple(_core.BASE_B_SCRAMBLES)
+
+    def __init__(
+        self,
+        dim: int,
+        *,
+        bases: Optional[Seq[int]] = None,
+        scramble: str = "none",
+        rng: RngLike = None,
+    ) -> None:
+        self.dim = _as_int("dim", dim)
+        if self.dim < 1:
+            raise ParameterError(f"invalid dim: {self.dim} must be at least 1 for hammersley")
+        self.bases = list(_core.primes(self.dim - 1)) if bases is None else [_as_int("base", b) for b in bases]
+        if len(self.bases) != self.dim - 1:
+            raise ParameterError(f"invalid bases: {len(self.bases)} bases for dim {self.dim} (need dim - 1)")
+        if scramble not in self.randomizations:
+            raise ParameterError(f"invalid scramble: {scramble!r} is not one of {', '.join(self.randomizations)}")
+        self.scramble = scramble
+        self._init_seed(rng, scramble != "none")
+        self._sample(0)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim, "bases": self.bases, "scramble": self.scramble}
+
+    def _sample(self, n: int) -> np.ndarray:
+        if any(b < 0 for b in self.bases):
+            raise ParameterError(f"invalid base: {min(self.bases)} is not a prime")
+        return _core.hammersley(self.bases, self.scramble, self.seed or 0, n)
+
+
+class Rank1Lattice(Sampler):
+    """A rank-1 lattice frac(i·z/n), from a generating vector or Korobov's (1, a, a², ...).
+
+    Parameters
+    ----------
+    dim : int
+    generating_vector : sequence of int, optional
+    korobov : int, optional
+        Exactly one of ``generating_vector`` and ``korobov`` is required.
+    randomize : {"none", "rotation"}
+        Cranley–Patterson rotation (unbiased, does not keep nets).
+
+    References
+    ----------
+    .. [1] I. H. Sloan, S. Joe (1994). Lattice Methods for Multiple Integration. OUP.
+    .. [2] R. Cranley, T. N. L. Patterson (1976). SIAM J. Numer. Anal. 13(6):904–914.
+    """
+
+    name = "rank1_lattice"
+    randomizations = ("none", "rotation")
+
+    def __init__(
+        self,
+        dim: int,
+        *,
+        generating_vector: Optional[Seq[int]] = None,
+        korobov: Optional[int] = None,
+        randomize: Literal["none", "rotation"] = "none",
+        rng: RngLike = None,
+    ) -> None:
+        self.dim = _as_int("dim", dim)
+        self.generating_vector = None if generating_vector is None else [_as_int("z", z) for z in generating_vector]
+        self.korobov = None if korobov is None else _as_int("korobov", korobov)
+        if (self.generating_vector is None) == (self.korobov is None):
+            raise ParameterError(
+                "invalid generating_vector: give exactly one of generating_vector=[...] or korobov=a"
+            )
+        if self.generating_vector is not None:
+            if len(self.generating_vector) != self.dim:
+                raise ParameterError(
+                    f"invalid generating_vector: {len(self.generating_vector)} entries for dim {self.dim}"
+                )
+            if any(z < 0 for z in self.generating_vector):
+                raise ParameterError("invalid generating_vector: entries must be ≥ 0")
+        if self.korobov is not None and self.korobov < 0:
+            raise ParameterError(f"invalid korobov: {self.korobov} is negative")
+        if randomize not in self.randomizations:
+            raise ParameterError(f"invalid randomize: {randomize!r} is not one of none, rotation")
+        self.randomize = randomize
+        self._init_seed(rng, randomize != "none")
+        self._sample(0)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {
+            "dim": self.dim,
+            "generating_vector": self.generating_vector,
+            "korobov": self.korobov,
+            "randomize": self.randomize,
+        }
+
+    def _sample(self, n: int) -> np.ndarray:
+        return _core.rank1_lattice(self.generating_vector, self.korobov, self.dim, self.randomize, self.seed or 0, n)
+
+
+class Fibonacci(Sampler):
+    """The 2D Fibonacci lattice; ``n`` must be a Fibonacci number.
+
+    References
+    ----------
+    .. [1] I. H. Sloan, S. Joe (1994). Lattice Methods for Multiple Integration. OUP.
+    """
+
+    name = "fibonacci"
+    randomizations = ("none", "rotation")
+
+    def __init__(self, dim: int = 2, *, randomize: Literal["none", "rotation"] = "none", rng: RngLike = None) -> None:
+        self.dim = _as_int("dim", dim)
+        if self.dim != 2:
+            raise ParameterError(f"dim {self.dim} is outside 2..=2 for fibonacci")
+        if randomize not in self.randomizations:
+            raise ParameterError(f"invalid randomize: {randomize!r} is not one of none, rotation")
+        self.randomize = randomize
+        self._init_seed(rng, randomize != "none")
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim, "randomize": self.randomize}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return _core.fibonacci(self.randomize, self.seed or 0, n)

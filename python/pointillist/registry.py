@@ -1,0 +1,42 @@
+"""The registry of public samplers, used by the CLI and the contract tests."""
+
+from __future__ import annotations
+
+from typing import Dict, Type
+
+from pointillist.pointset import Fibonacci, Grid, Hammersley, LatinHypercube, Rank1Lattice, Stratified, WhiteNoise
+from pointillist.sampler import Sampler
+from pointillist.sequence import (
+    DigitalNet,
+    DigitalNetB2,
+    Faure,
+    Halton,
+    Kronecker,
+    Niederreiter,
+    Sobol,
+    VanDerCorput,
+)
+
+__all__ = ["ALL_SAMPLERS"]
+
+#: Every public sampler by its CLI name.
+ALL_SAMPLERS: Dict[str, Type[Sampler]] = {
+    cls.name: cls
+    for cls in (
+        WhiteNoise,
+        Grid,
+        Stratified,
+        LatinHypercube,
+        VanDerCorput,
+        Hammersley,
+        Halton,
+        Faure,
+        Sobol,
+        Niederreiter,
+        DigitalNetB2,
+        DigitalNet,
+        Rank1Lattice,
+        Fibonacci,
+        Kronecker,
+    )
+}
