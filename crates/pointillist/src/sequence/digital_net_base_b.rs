@@ -202,6 +202,14 @@ impl<P: DigitPermuter> DigitalNetBaseB<P>
         (num as f64 / ax.scale).min(ONE_MINUS_EPSILON)
     }
 
+    /// The scrambled output digits (MSB first) of coordinate `axis` at
+    /// `index`: integer digits for exact stratification checks.
+    pub fn axis_digits(&self, axis: usize, index: u64) -> Vec<u32> {
+        let mut d = [0u32; 64];
+        let rows = self.digits(axis, index, &mut d);
+        d[..rows].to_vec()
+    }
+
     /// The base of each coordinate.
     pub fn bases(&self) -> Vec<u32> {
         self.axes.iter().map(|a| a.base).collect()

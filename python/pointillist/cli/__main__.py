@@ -1,0 +1,3 @@
+from pointillist.cli.main import main
+
+raise SystemExit(main())
