@@ -1,0 +1,30 @@
+import numpy as np
+import pytest
+
+import pointillist as pt
+
+#: One valid instance factory per public sampler (rng given where randomised),
+#: with a valid n for whole-set samplers that constrain it.
+FACTORIES = {
+    "white_noise": (lambda rng: pt.WhiteNoise(3, rng=rng), 100),
+    "grid": (lambda rng: pt.Grid(2, rng=rng), 64),
+    "stratified": (lambda rng: pt.Stratified(2, rng=rng), 64),
+    "latin_hypercube": (lambda rng: pt.LatinHypercube(3, rng=rng), 100),
+    "van_der_corput": (lambda rng: pt.VanDerCorput(3, scramble="owen", rng=rng), 100),
+    "hammersley": (lambda rng: pt.Hammersley(3, scramble="owen", rng=rng), 128),
+    "halton": (lambda rng: pt.Halton(5, rng=rng), 100),
+    "faure": (lambda rng: pt.Faure(3, rng=rng), 81),
+    "sobol": (lambda rng: pt.Sobol(4, rng=rng), 128),
+    "niederreiter": (lambda rng: pt.Niederreiter(4, rng=rng), 128),
+    "digital_net_b2": (lambda rng: pt.DigitalNetB2(np.stack([np.eye(8, dtype=np.uint8), np.eye(8, dtype=np.uint8)[::-1]]), rng=rng), 256),
+    "digital_net": (lambda rng: pt.DigitalNet(3, np.stack([np.eye(4, dtype=np.uint32), np.triu(np.ones((4, 4), dtype=np.uint32))]), rng=rng), 81),
+    "rank1_lattice": (lambda rng: pt.Rank1Lattice(3, korobov=7, randomize="rotation", rng=rng), 101),
+    "fibonacci": (lambda rng: pt.Fibonacci(randomize="rotation", rng=rng), 89),
+    "kronecker": (lambda rng: pt.Kronecker(3, randomize="rotation", rng=rng), 100),
+}
+
+
+@pytest.fixture(params=sorted(FACTORIES))
+def sampler_case(request):
+    make, n = FACTORIES[request.param]
+    return request.param, make, n
