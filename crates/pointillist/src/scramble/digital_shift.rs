@@ -59,7 +59,7 @@ impl DigitPermuter for DigitalShiftB {
         Self::shifts(self.seed, axis, base, rows)
     }
     #[inline]
-    fn apply(state: &Vec<u32>, base: u32, digits: &mut [u32]) {
+    fn apply(state: &Vec<u32>, base: u32, digits: &mut [u32], _cols: usize) {
         for (d, s) in digits.iter_mut().zip(state) {
             let v = *d + s;
             *d = if v >= base { v - base } else { v };

@@ -135,8 +135,9 @@ impl DigitPermuter for LmsB {
     fn axis(&self, axis: usize, base: u32, matrix: &mut Vec<u32>, rows: usize, cols: usize) {
         lms_matrix(self.seed, axis, base, matrix, rows, cols);
     }
+    const LINEAR: bool = true;
     #[inline(always)]
-    fn apply(_state: &(), _base: u32, _digits: &mut [u32]) {}
+    fn apply(_state: &(), _base: u32, _digits: &mut [u32], _cols: usize) {}
 }
 
 /// Base-b LMS followed by a base-b digital shift.
@@ -162,8 +163,9 @@ impl DigitPermuter for LmsShiftB {
         lms_matrix(self.seed, axis, base, matrix, rows, cols);
         DigitalShiftB::shifts(self.seed, axis, base, rows)
     }
+    const LINEAR: bool = true;
     #[inline]
-    fn apply(state: &Vec<u32>, base: u32, digits: &mut [u32]) {
-        <DigitalShiftB as DigitPermuter>::apply(state, base, digits)
+    fn apply(state: &Vec<u32>, base: u32, digits: &mut [u32], cols: usize) {
+        <DigitalShiftB as DigitPermuter>::apply(state, base, digits, cols)
     }
 }

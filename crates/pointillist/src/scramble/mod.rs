@@ -35,6 +35,15 @@ pub trait BinaryScrambler: Send + Sync {
     fn apply(state: &Self::Axis, digits: u32) -> u32;
     /// Whether `apply` is the identity (lets constructions skip it).
     const IDENTITY: bool = false;
+    /// Whether [`BinaryScrambler::apply_rev`] is cheaper than `apply` (the
+    /// construction then steps through bit-reversed digit words).
+    const REVERSED: bool = false;
+    /// `apply` of the word whose bit-reversal is `rev`; must equal
+    /// `apply(state, rev.reverse_bits())` bit for bit.
+    #[inline(always)]
+    fn apply_rev(state: &Self::Axis, rev: u32) -> u32 {
+        Self::apply(state, rev.reverse_bits())
+    }
 }
 
 /// A digit-level randomisation of base-b digital constructions.
@@ -45,9 +54,14 @@ pub trait DigitPermuter: Send + Sync {
     /// replace `matrix` (`rows × cols`, row-major, entries in 0..base).
     fn axis(&self, axis: usize, base: u32, matrix: &mut Vec<u32>, rows: usize, cols: usize) -> Self::Axis;
     /// Maps the MSB-first digits (`digits[0]` has weight 1/base) in place.
-    fn apply(state: &Self::Axis, base: u32, digits: &mut [u32]);
+    /// `cols` is the number of index digits: for radical-inverse
+    /// constructions digits from `cols` on are zero before scrambling.
+    fn apply(state: &Self::Axis, base: u32, digits: &mut [u32], cols: usize);
     /// Whether `apply` is the identity and matrices are unchanged.
     const IDENTITY: bool = false;
+    /// Whether `axis` rewrites the generator matrix (so radical-inverse
+    /// constructions must hand it an explicit identity).
+    const LINEAR: bool = false;
 }
 
 /// The deterministic construction: digits pass through unchanged.
@@ -68,7 +82,7 @@ impl DigitPermuter for Unscrambled {
     type Axis = ();
     fn axis(&self, _axis: usize, _base: u32, _m: &mut Vec<u32>, _r: usize, _c: usize) {}
     #[inline(always)]
-    fn apply(_state: &(), _base: u32, _digits: &mut [u32]) {}
+    fn apply(_state: &(), _base: u32, _digits: &mut [u32], _cols: usize) {}
     const IDENTITY: bool = true;
 }
 

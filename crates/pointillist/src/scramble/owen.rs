@@ -59,6 +59,11 @@ impl BinaryScrambler for Owen {
     fn apply(state: &u32, digits: u32) -> u32 {
         nested_uniform_b2(digits, *state)
     }
+    const REVERSED: bool = true;
+    #[inline(always)]
+    fn apply_rev(state: &u32, rev: u32) -> u32 {
+        lk_hash(rev, *state).reverse_bits()
+    }
 }
 
 /// Burley's nested uniform shuffle of the index of an `2^bits`-point sequence.
@@ -123,12 +128,33 @@ impl DigitPermuter for OwenB {
         self.seed.derive(Stream::Axis, axis as u64).0
     }
     #[inline]
-    fn apply(state: &u64, base: u32, digits: &mut [u32]) {
+    fn apply(state: &u64, base: u32, digits: &mut [u32], cols: usize) {
+        let cols = cols.min(digits.len());
         let mut h = *state;
-        for d in digits.iter_mut() {
-            let original = *d;
-            *d = kensler_permute(original, base, (h >> 32) as u32 ^ h as u32);
-            h = mix64(h ^ (original as u64 + 1).wrapping_mul(0xD6E8_FEB8_6659_FD93));
+        if base == 2 && cols == 32 {
+            // The first 32 binary digits: the binary nested scramble of the word.
+            let mut word = 0u32;
+            for (k, &d) in digits[..32].iter().enumerate() {
+                word |= d << (31 - k);
+            }
+            let s = nested_uniform_b2(word, h as u32 ^ (h >> 32) as u32);
+            for (k, d) in digits[..32].iter_mut().enumerate() {
+                *d = (s >> (31 - k)) & 1;
+            }
+            h = mix64(h ^ (word as u64).wrapping_mul(0xD6E8_FEB8_6659_FD93));
+        } else {
+            for d in digits[..cols].iter_mut() {
+                let original = *d;
+                *d = kensler_permute(original, base, (h >> 32) as u32 ^ h as u32);
+                h = mix64(h ^ (original as u64 + 1).wrapping_mul(0xD6E8_FEB8_6659_FD93));
+            }
+        }
+        // Below the index digits every node only ever sees digit 0, and the
+        // images of 0 under independent uniform permutations are independent
+        // uniform digits: draw them from the hash of the full prefix.
+        for d in digits[cols..].iter_mut() {
+            h = mix64(h.wrapping_add(0x9E37_79B9_7F4A_7C15));
+            *d = ((h >> 32) * base as u64 >> 32) as u32;
         }
     }
 }

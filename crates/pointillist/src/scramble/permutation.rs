@@ -70,16 +70,44 @@ impl PermutationB {
     }
 }
 
+/// Per-coordinate state: one permutation table per digit position for small
+/// bases, the hash key otherwise.
+#[derive(Debug, Clone)]
+pub struct PermutationAxis {
+    key: u64,
+    tables: Vec<u32>,
+}
+
+/// Bases up to this size get explicit permutation tables.
+const TABLE_BASE: u32 = 256;
+
+#[inline]
+fn position_hash(key: u64, k: usize) -> u32 {
+    mix64(key ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)) as u32
+}
+
 impl DigitPermuter for PermutationB {
-    type Axis = u64;
-    fn axis(&self, axis: usize, _base: u32, _m: &mut Vec<u32>, _rows: usize, _cols: usize) -> u64 {
-        self.seed.derive(Stream::Axis, axis as u64).0
+    type Axis = PermutationAxis;
+    fn axis(&self, axis: usize, base: u32, _m: &mut Vec<u32>, rows: usize, _cols: usize) -> PermutationAxis {
+        let key = self.seed.derive(Stream::Axis, axis as u64).0;
+        let tables = if base <= TABLE_BASE {
+            (0..rows).flat_map(|k| (0..base).map(move |d| kensler_permute(d, base, position_hash(key, k)))).collect()
+        } else {
+            Vec::new()
+        };
+        PermutationAxis { key, tables }
     }
     #[inline]
-    fn apply(state: &u64, base: u32, digits: &mut [u32]) {
-        for (k, d) in digits.iter_mut().enumerate() {
-            let h = mix64(state ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-            *d = kensler_permute(*d, base, h as u32);
+    fn apply(state: &PermutationAxis, base: u32, digits: &mut [u32], _cols: usize) {
+        if state.tables.is_empty() {
+            for (k, d) in digits.iter_mut().enumerate() {
+                *d = kensler_permute(*d, base, position_hash(state.key, k));
+            }
+        } else {
+            let b = base as usize;
+            for (k, d) in digits.iter_mut().enumerate() {
+                *d = state.tables[k * b + *d as usize];
+            }
         }
     }
 }

@@ -49,6 +49,10 @@ pub struct DigitalNetB2<S: BinaryScrambler> {
     bits: u32,
     columns: Vec<[u32; 32]>,
     prefix_xor: Vec<[u32; 32]>,
+    /// Bit-reversed `columns` and `prefix_xor`, for scramblers that work on
+    /// reversed words (empty otherwise).
+    rev_columns: Vec<[u32; 32]>,
+    rev_prefix_xor: Vec<[u32; 32]>,
     axes: Vec<S::Axis>,
     order: Order,
     shuffle: Option<IndexShuffle>,
@@ -89,9 +93,20 @@ impl<S: BinaryScrambler> DigitalNetB2<S>
                 }
                 p
             })
-            .collect();
+            .collect::<Vec<[u32; 32]>>();
+        let reverse = |t: &Vec<[u32; 32]>| -> Vec<[u32; 32]> {
+            if S::REVERSED {
+                t.iter().map(|c| c.map(u32::reverse_bits)).collect()
+            } else {
+                Vec::new()
+            }
+        };
+        let rev_columns = reverse(&columns);
+        let rev_prefix_xor = reverse(&prefix_xor);
         Ok(Self {
             name,
+            rev_columns,
+            rev_prefix_xor,
             dim: columns.len(),
             bits,
             columns,
@@ -146,23 +161,29 @@ impl<S: BinaryScrambler> DigitalNetB2<S>
         let dim = self.dim;
         let i0 = self.natural_index(first);
         for (a, s) in state.iter_mut().enumerate() {
-            *s = self.raw(a, i0);
+            *s = if S::REVERSED { self.raw(a, i0).reverse_bits() } else { self.raw(a, i0) };
         }
+        let out = |state: u32, a: usize| -> f64 {
+            let digits = if S::REVERSED { S::apply_rev(&self.axes[a], state) } else { S::apply(&self.axes[a], state) };
+            digits as f64 * INV_2_32
+        };
         let mut rows = chunk.chunks_exact_mut(dim);
         if let Some(row) = rows.next() {
             for a in 0..dim {
-                row[a] = S::apply(&self.axes[a], state[a]) as f64 * INV_2_32;
+                row[a] = out(state[a], a);
             }
         }
-        let table = match self.order {
-            Order::Natural => &self.prefix_xor,
-            Order::Gray => &self.columns,
+        let table = match (self.order, S::REVERSED) {
+            (Order::Natural, false) => &self.prefix_xor,
+            (Order::Gray, false) => &self.columns,
+            (Order::Natural, true) => &self.rev_prefix_xor,
+            (Order::Gray, true) => &self.rev_columns,
         };
         for (k, row) in rows.enumerate() {
             let t = ((first + k as u64 + 1) as u32).trailing_zeros() as usize;
             for a in 0..dim {
                 state[a] ^= table[a][t];
-                row[a] = S::apply(&self.axes[a], state[a]) as f64 * INV_2_32;
+                row[a] = out(state[a], a);
             }
         }
     }

@@ -72,6 +72,9 @@ pub struct RadicalAxis<A> {
     place: Vec<u64>,
     /// b^rows as f64 (exact).
     scale: f64,
+    /// Whether output digits from `cols` on are always zero before
+    /// scrambling (identity or upper-triangular square matrices).
+    matrix_is_radical: bool,
     state: A,
 }
 
@@ -135,7 +138,7 @@ impl<P: DigitPermuter> DigitalNetBaseB<P>
                 }
                 None => (None, precision, index_digits(base, precision)),
             };
-            if !P::IDENTITY && matrix.is_none() {
+            if P::LINEAR && matrix.is_none() {
                 // Linear scramblers need the explicit identity.
                 let mut m = vec![0u32; rows * cols];
                 for k in 0..cols.min(rows) {
@@ -143,6 +146,10 @@ impl<P: DigitPermuter> DigitalNetBaseB<P>
                 }
                 matrix = Some(m);
             }
+            let radical = match &matrix {
+                None => true,
+                Some(m) => m[cols.min(rows) * cols..].iter().all(|&v| v == 0),
+            };
             let mut mat = matrix.unwrap_or_default();
             let state = permuter.axis(a, base, &mut mat, rows, cols);
             let matrix = if mat.is_empty() { None } else { Some(mat) };
@@ -152,7 +159,7 @@ impl<P: DigitPermuter> DigitalNetBaseB<P>
                 place[k] = p;
                 p *= base as u64;
             }
-            axes.push(RadicalAxis { base, cols, rows, matrix, place, scale: p as f64, state });
+            axes.push(RadicalAxis { base, cols, rows, matrix, place, scale: p as f64, matrix_is_radical: radical, state });
         }
         if axes.is_empty() {
             return Err(Error::Dim { sampler: name, dim: 0, max: usize::MAX });
@@ -165,13 +172,23 @@ impl<P: DigitPermuter> DigitalNetBaseB<P>
     fn digits(&self, a: usize, index: u64, digits: &mut [u32; 64]) -> usize {
         let ax = &self.axes[a];
         let b = ax.base as u64;
-        let mut i = index;
+        // Indices are below 2^32: 32-bit division is several times faster.
+        let mut i = index as u32;
+        debug_assert!(index <= u32::MAX as u64);
         let mut idx = [0u32; 64];
         let mut len = 0;
-        while i != 0 && len < ax.cols {
-            idx[len] = (i % b) as u32;
-            i /= b;
-            len += 1;
+        if ax.base == 2 {
+            while i != 0 && len < ax.cols {
+                idx[len] = i & 1;
+                i >>= 1;
+                len += 1;
+            }
+        } else {
+            while i != 0 && len < ax.cols {
+                idx[len] = i % ax.base;
+                i /= ax.base;
+                len += 1;
+            }
         }
         match &ax.matrix {
             None => {
@@ -189,7 +206,7 @@ impl<P: DigitPermuter> DigitalNetBaseB<P>
                 }
             }
         }
-        P::apply(&ax.state, ax.base, &mut digits[..ax.rows]);
+        P::apply(&ax.state, ax.base, &mut digits[..ax.rows], if ax.matrix_is_radical { ax.cols } else { ax.rows });
         ax.rows
     }
 

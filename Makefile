@@ -1,0 +1,23 @@
+# Every developer task has a recipe; CI calls the same ones.
+.PHONY: install test test-slow bench lint fmt
+
+install:
+	pip install ".[test]"
+
+test:
+	cargo test --release -p pointillist
+	python -m pytest -q
+	python -m pytest -q --doctest-modules --pyargs pointillist -p no:cacheprovider
+
+test-slow:
+	python -m pytest -q -m slow
+
+bench:
+	python benchmarks/bench_vs_scipy.py
+
+lint:
+	cargo fmt --check
+	cargo clippy --all-targets -- -D warnings
+
+fmt:
+	cargo fmt

@@ -1,0 +1,89 @@
+"""pointillist vs scipy.stats.qmc, side by side in one process.
+
+Run: python benchmarks/bench_vs_scipy.py
+Prints the best-of-k wall time of each call and the ratio scipy / pointillist.
+Targets (issue 2, 2 cores): Sobol' 2^20×2 unscrambled ≥ 3× scipy; Owen-scrambled
+≤ 3 ns per coordinate; Halton 2^20×2 ≥ 10× scipy with workers=2.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+import warnings
+
+import numpy as np
+from scipy.stats import qmc
+
+import pointillist as pt
+
+
+def best(f, repeat=7):
+    f()  # warm-up
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def row(label, ours, theirs=None, coords=None):
+    line = f"{label:<46} pointillist {ours * 1e3:8.2f} ms"
+    if theirs is not None:
+        line += f"   scipy {theirs * 1e3:8.2f} ms   ratio {theirs / ours:6.1f}x"
+    if coords:
+        line += f"   {ours / coords * 1e9:5.2f} ns/coord"
+    print(line)
+
+
+def main() -> None:
+    warnings.simplefilter("ignore")
+    print(f"cores: {os.cpu_count()}  RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'all')}")
+    m, d = 20, 2
+    n = 1 << m
+    row(
+        "Sobol' 2^20 x 2, unscrambled (gray order)",
+        best(lambda: pt.Sobol(d, scramble="none", order="gray").sample_base2(m)),
+        best(lambda: qmc.Sobol(d, scramble=False).random_base2(m)),
+        n * d,
+    )
+    row(
+        "Sobol' 2^20 x 2, unscrambled (natural order)",
+        best(lambda: pt.Sobol(d, scramble="none").sample_base2(m)),
+        None,
+        n * d,
+    )
+    row(
+        "Sobol' 2^20 x 2, lms_shift (scipy default)",
+        best(lambda: pt.Sobol(d, scramble="lms_shift", rng=1).sample_base2(m)),
+        best(lambda: qmc.Sobol(d, rng=np.random.default_rng(1)).random_base2(m)),
+        n * d,
+    )
+    row("Sobol' 2^20 x 2, Owen (hash)", best(lambda: pt.Sobol(d, scramble="owen", rng=1).sample_base2(m)), None, n * d)
+    row("Sobol' 2^20 x 2, Owen + shuffle", best(lambda: pt.Sobol(d, shuffle=True, rng=1).sample_base2(m)), None, n * d)
+    row("Sobol' 2^16 x 64, Owen", best(lambda: pt.Sobol(64, rng=1).sample_base2(16)), None, (1 << 16) * 64)
+    row(
+        "Halton 2^20 x 2, unscrambled (scipy workers=2)",
+        best(lambda: pt.Halton(d, scramble="none").sample(n)),
+        best(lambda: qmc.Halton(d, scramble=False).random(n, workers=2), repeat=3),
+        n * d,
+    )
+    row(
+        "Halton 2^20 x 2, permutation (scipy workers=2)",
+        best(lambda: pt.Halton(d, scramble="permutation", rng=1).sample(n)),
+        best(lambda: qmc.Halton(d, rng=np.random.default_rng(1)).random(n, workers=2), repeat=3),
+        n * d,
+    )
+    row("Halton 2^20 x 2, Owen", best(lambda: pt.Halton(d, rng=1).sample(n)), None, n * d)
+    row(
+        "Latin hypercube 2^20 x 2",
+        best(lambda: pt.LatinHypercube(d, rng=1).sample(n)),
+        best(lambda: qmc.LatinHypercube(d, rng=np.random.default_rng(1)).random(n), repeat=3),
+        n * d,
+    )
+    row("Binding overhead: Sobol' 16 x 2", best(lambda: pt.Sobol(2, rng=1).sample_base2(4), repeat=200), best(lambda: qmc.Sobol(2, rng=np.random.default_rng(1)).random_base2(4), repeat=200))
+
+
+if __name__ == "__main__":
+    main()
