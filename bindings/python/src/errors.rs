@@ -29,9 +29,6 @@ impl From<CoreError> for PyErr {
     }
 }
 
-
-
-
 /// Converts a core error raised outside the funnel.
 pub fn py_err(e: pointillist::Error) -> PyErr {
     PyErr::from(CoreError(e))

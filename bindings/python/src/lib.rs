@@ -43,10 +43,19 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ParameterError", py.get_type::<errors::ParameterError>())?;
     m.add("SOBOL_MAX_DIM", pointillist::sequence::SOBOL_MAX_DIM)?;
     m.add("HALTON_MAX_DIM", pointillist::sequence::HALTON_MAX_DIM)?;
-    m.add("NIEDERREITER_MAX_DIM", pointillist::sequence::NIEDERREITER_MAX_DIM)?;
+    m.add(
+        "NIEDERREITER_MAX_DIM",
+        pointillist::sequence::NIEDERREITER_MAX_DIM,
+    )?;
     m.add("FAURE_MAX_DIM", pointillist::sequence::faure::FAURE_MAX_DIM)?;
-    m.add("BINARY_SCRAMBLES", pointillist::sequence::select::BINARY_SCRAMBLES.to_vec())?;
-    m.add("BASE_B_SCRAMBLES", pointillist::sequence::select::BASE_B_SCRAMBLES.to_vec())?;
+    m.add(
+        "BINARY_SCRAMBLES",
+        pointillist::sequence::select::BINARY_SCRAMBLES.to_vec(),
+    )?;
+    m.add(
+        "BASE_B_SCRAMBLES",
+        pointillist::sequence::select::BASE_B_SCRAMBLES.to_vec(),
+    )?;
     m.add("VERSION", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(derive_seed, m)?)?;
     m.add_function(wrap_pyfunction!(primes, m)?)?;

@@ -3,27 +3,38 @@
 
 use crate::arrays::points_to_numpy;
 use crate::detach::run;
+use numpy::PyUntypedArrayMethods;
 use numpy::{PyArray2, PyReadonlyArray3};
 use pointillist::sampler::{base_arg, dim_arg, non_negative, window, Sampler, Sequence};
 use pointillist::sequence::select;
 use pointillist::Error;
-use numpy::PyUntypedArrayMethods;
 use pyo3::prelude::*;
 
-fn fill_window(seq: &dyn Sequence, start: i128, n: i128) -> Result<pointillist::points::PointSet, Error> {
+fn fill_window(
+    seq: &dyn Sequence,
+    start: i128,
+    n: i128,
+) -> Result<pointillist::points::PointSet, Error> {
     let start = non_negative("start", start)?;
     let n = non_negative("n", n)?;
-    let n = usize::try_from(n).map_err(|_| Error::param("n", format!("{n} does not fit in memory")))?;
+    let n =
+        usize::try_from(n).map_err(|_| Error::param("n", format!("{n} does not fit in memory")))?;
     window(seq, start, n)
 }
 
 fn vec_arg(z: Option<Vec<i64>>) -> Result<Option<Vec<u64>>, Error> {
-    z.map(|v| v.into_iter().map(|x| non_negative("generating_vector", x as i128)).collect()).transpose()
+    z.map(|v| {
+        v.into_iter()
+            .map(|x| non_negative("generating_vector", x as i128))
+            .collect()
+    })
+    .transpose()
 }
 
 fn whole(s: &dyn Sampler, n: i128) -> Result<pointillist::points::PointSet, Error> {
     let n = non_negative("n", n)?;
-    let n = usize::try_from(n).map_err(|_| Error::param("n", format!("{n} does not fit in memory")))?;
+    let n =
+        usize::try_from(n).map_err(|_| Error::param("n", format!("{n} does not fit in memory")))?;
     s.sample(n)
 }
 
@@ -41,7 +52,13 @@ pub fn sobol<'py>(
     start: i128,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || fill_window(&*select::sobol(dim_arg(dim)?, scramble, seed, order, shuffle)?, start, n))?;
+    let p = run(py, || {
+        fill_window(
+            &*select::sobol(dim_arg(dim)?, scramble, seed, order, shuffle)?,
+            start,
+            n,
+        )
+    })?;
     points_to_numpy(py, p)
 }
 
@@ -58,7 +75,13 @@ pub fn niederreiter<'py>(
     start: i128,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || fill_window(&*select::niederreiter(dim_arg(dim)?, scramble, seed, order, shuffle)?, start, n))?;
+    let p = run(py, || {
+        fill_window(
+            &*select::niederreiter(dim_arg(dim)?, scramble, seed, order, shuffle)?,
+            start,
+            n,
+        )
+    })?;
     points_to_numpy(py, p)
 }
 
@@ -76,9 +99,17 @@ pub fn digital_net_b2<'py>(
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let shape = matrices.shape().to_vec();
-    let bits = matrices.as_slice().map_err(|_| crate::errors::ParameterError::new_err("matrices must be C-contiguous"))?;
+    let bits = matrices
+        .as_slice()
+        .map_err(|_| crate::errors::ParameterError::new_err("matrices must be C-contiguous"))?;
     let p = run(py, || {
-        fill_window(&*select::digital_net_b2(bits, shape[0], shape[1], shape[2], scramble, seed, order, shuffle)?, start, n)
+        fill_window(
+            &*select::digital_net_b2(
+                bits, shape[0], shape[1], shape[2], scramble, seed, order, shuffle,
+            )?,
+            start,
+            n,
+        )
     })?;
     points_to_numpy(py, p)
 }
@@ -96,36 +127,101 @@ pub fn digital_net<'py>(
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let shape = matrices.shape().to_vec();
-    let m = matrices.as_slice().map_err(|_| crate::errors::ParameterError::new_err("matrices must be C-contiguous"))?;
-    let p = run(py, || fill_window(&*select::digital_net(base_arg(base)?, m, shape[0], shape[1], shape[2], scramble, seed)?, start, n))?;
+    let m = matrices
+        .as_slice()
+        .map_err(|_| crate::errors::ParameterError::new_err("matrices must be C-contiguous"))?;
+    let p = run(py, || {
+        fill_window(
+            &*select::digital_net(
+                base_arg(base)?,
+                m,
+                shape[0],
+                shape[1],
+                shape[2],
+                scramble,
+                seed,
+            )?,
+            start,
+            n,
+        )
+    })?;
     points_to_numpy(py, p)
 }
 
 /// Points `start..start+n` of Halton.
 #[pyfunction]
-pub fn halton<'py>(py: Python<'py>, dim: i64, scramble: &str, seed: u64, start: i128, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || fill_window(&*select::halton(dim_arg(dim)?, scramble, seed)?, start, n))?;
+pub fn halton<'py>(
+    py: Python<'py>,
+    dim: i64,
+    scramble: &str,
+    seed: u64,
+    start: i128,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || {
+        fill_window(&*select::halton(dim_arg(dim)?, scramble, seed)?, start, n)
+    })?;
     points_to_numpy(py, p)
 }
 
 /// Points `start..start+n` of Faure.
 #[pyfunction]
-pub fn faure<'py>(py: Python<'py>, dim: i64, scramble: &str, seed: u64, start: i128, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || fill_window(&*select::faure(dim_arg(dim)?, scramble, seed)?, start, n))?;
+pub fn faure<'py>(
+    py: Python<'py>,
+    dim: i64,
+    scramble: &str,
+    seed: u64,
+    start: i128,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || {
+        fill_window(&*select::faure(dim_arg(dim)?, scramble, seed)?, start, n)
+    })?;
     points_to_numpy(py, p)
 }
 
 /// Points `start..start+n` of van der Corput in `base`.
 #[pyfunction]
-pub fn van_der_corput<'py>(py: Python<'py>, base: i64, scramble: &str, seed: u64, start: i128, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || fill_window(&*select::van_der_corput(base_arg(base)?, scramble, seed)?, start, n))?;
+pub fn van_der_corput<'py>(
+    py: Python<'py>,
+    base: i64,
+    scramble: &str,
+    seed: u64,
+    start: i128,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || {
+        fill_window(
+            &*select::van_der_corput(base_arg(base)?, scramble, seed)?,
+            start,
+            n,
+        )
+    })?;
     points_to_numpy(py, p)
 }
 
 /// The n-point Hammersley set with radical-inverse `bases`.
 #[pyfunction]
-pub fn hammersley<'py>(py: Python<'py>, bases: Vec<i64>, scramble: &str, seed: u64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || whole(&*select::hammersley(&bases.iter().map(|&b| base_arg(b)).collect::<Result<Vec<_>, _>>()?, scramble, seed)?, n))?;
+pub fn hammersley<'py>(
+    py: Python<'py>,
+    bases: Vec<i64>,
+    scramble: &str,
+    seed: u64,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || {
+        whole(
+            &*select::hammersley(
+                &bases
+                    .iter()
+                    .map(|&b| base_arg(b))
+                    .collect::<Result<Vec<_>, _>>()?,
+                scramble,
+                seed,
+            )?,
+            n,
+        )
+    })?;
     points_to_numpy(py, p)
 }
 
@@ -141,7 +237,13 @@ pub fn kronecker<'py>(
     start: i128,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || fill_window(&*select::kronecker(dim_arg(dim)?, alpha.as_deref(), randomize, seed)?, start, n))?;
+    let p = run(py, || {
+        fill_window(
+            &*select::kronecker(dim_arg(dim)?, alpha.as_deref(), randomize, seed)?,
+            start,
+            n,
+        )
+    })?;
     points_to_numpy(py, p)
 }
 
@@ -157,43 +259,95 @@ pub fn rank1_lattice<'py>(
     seed: u64,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || whole(&*select::rank1_lattice(vec_arg(z)?, korobov.map(|a| Ok::<_, Error>((dim_arg(dim)?, non_negative("korobov", a as i128)?))).transpose()?, randomize, seed)?, n))?;
+    let p = run(py, || {
+        whole(
+            &*select::rank1_lattice(
+                vec_arg(z)?,
+                korobov
+                    .map(|a| Ok::<_, Error>((dim_arg(dim)?, non_negative("korobov", a as i128)?)))
+                    .transpose()?,
+                randomize,
+                seed,
+            )?,
+            n,
+        )
+    })?;
     points_to_numpy(py, p)
 }
 
 /// The n-point 2D Fibonacci lattice.
 #[pyfunction]
-pub fn fibonacci<'py>(py: Python<'py>, randomize: &str, seed: u64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+pub fn fibonacci<'py>(
+    py: Python<'py>,
+    randomize: &str,
+    seed: u64,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let p = run(py, || whole(&*select::fibonacci(randomize, seed)?, n))?;
     points_to_numpy(py, p)
 }
 
 /// n white-noise points.
 #[pyfunction]
-pub fn white_noise<'py>(py: Python<'py>, dim: i64, seed: u64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || whole(&pointillist::pointset::WhiteNoise::new(dim_arg(dim)?, pointillist::seed::Seed(seed))?, n))?;
+pub fn white_noise<'py>(
+    py: Python<'py>,
+    dim: i64,
+    seed: u64,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || {
+        whole(
+            &pointillist::pointset::WhiteNoise::new(dim_arg(dim)?, pointillist::seed::Seed(seed))?,
+            n,
+        )
+    })?;
     points_to_numpy(py, p)
 }
 
 /// The regular grid of n = k^dim cell centres.
 #[pyfunction]
 pub fn grid<'py>(py: Python<'py>, dim: i64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || whole(&pointillist::pointset::Grid::new(dim_arg(dim)?)?, n))?;
+    let p = run(py, || {
+        whole(&pointillist::pointset::Grid::new(dim_arg(dim)?)?, n)
+    })?;
     points_to_numpy(py, p)
 }
 
 /// Jittered sampling of n = k^dim points.
 #[pyfunction]
-pub fn stratified<'py>(py: Python<'py>, dim: i64, seed: u64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || whole(&pointillist::pointset::Stratified::new(dim_arg(dim)?, pointillist::seed::Seed(seed))?, n))?;
+pub fn stratified<'py>(
+    py: Python<'py>,
+    dim: i64,
+    seed: u64,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || {
+        whole(
+            &pointillist::pointset::Stratified::new(dim_arg(dim)?, pointillist::seed::Seed(seed))?,
+            n,
+        )
+    })?;
     points_to_numpy(py, p)
 }
 
 /// Latin hypercube (N-rooks) sampling.
 #[pyfunction]
-pub fn latin_hypercube<'py>(py: Python<'py>, dim: i64, seed: u64, centered: bool, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+pub fn latin_hypercube<'py>(
+    py: Python<'py>,
+    dim: i64,
+    seed: u64,
+    centered: bool,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let p = run(py, || {
-        whole(&pointillist::pointset::LatinHypercube::new(dim_arg(dim)?, pointillist::seed::Seed(seed), centered)?, n)
+        whole(
+            &pointillist::pointset::LatinHypercube::new(
+                dim_arg(dim)?,
+                pointillist::seed::Seed(seed),
+                centered,
+            )?,
+            n,
+        )
     })?;
     points_to_numpy(py, p)
 }
@@ -213,16 +367,37 @@ pub fn generator_columns<'py>(
     let cols = run(py, || {
         let raw = match name {
             "sobol" => pointillist::sequence::sobol_columns(dim_arg(dim)?)?,
-            "niederreiter" => pointillist::sequence::niederreiter::niederreiter_columns(dim_arg(dim)?)?,
-            _ => return Err(Error::param("name", format!("{name:?} is not one of sobol, niederreiter"))),
+            "niederreiter" => {
+                pointillist::sequence::niederreiter::niederreiter_columns(dim_arg(dim)?)?
+            }
+            _ => {
+                return Err(Error::param(
+                    "name",
+                    format!("{name:?} is not one of sobol, niederreiter"),
+                ))
+            }
         };
         let order = pointillist::sequence::Order::Natural;
         let cols = match scramble {
-            "none" => DigitalNetB2::from_columns("sobol", raw, 32, &Unscrambled, order, None)?.columns().to_vec(),
-            "lms" => DigitalNetB2::from_columns("sobol", raw, 32, &Lms::new(pointillist::seed::Seed(seed)), order, None)?
+            "none" => DigitalNetB2::from_columns("sobol", raw, 32, &Unscrambled, order, None)?
                 .columns()
                 .to_vec(),
-            _ => return Err(Error::param("scramble", format!("{scramble:?} is not one of none, lms"))),
+            "lms" => DigitalNetB2::from_columns(
+                "sobol",
+                raw,
+                32,
+                &Lms::new(pointillist::seed::Seed(seed)),
+                order,
+                None,
+            )?
+            .columns()
+            .to_vec(),
+            _ => {
+                return Err(Error::param(
+                    "scramble",
+                    format!("{scramble:?} is not one of none, lms"),
+                ))
+            }
         };
         Ok(cols)
     })?;
@@ -231,4 +406,3 @@ pub fn generator_columns<'py>(
         .map_err(|e| crate::errors::ParameterError::new_err(e.to_string()))?;
     Ok(numpy::IntoPyArray::into_pyarray(arr, py))
 }
-

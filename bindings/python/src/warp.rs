@@ -9,7 +9,10 @@ macro_rules! warp_fn {
     ($name:ident, $out_dim:expr) => {
         /// See `pointillist::warp`.
         #[pyfunction]
-        pub fn $name<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        pub fn $name<'py>(
+            py: Python<'py>,
+            points: PyReadonlyArray2<'py, f64>,
+        ) -> PyResult<Bound<'py, PyArray2<f64>>> {
             let out_dim: Option<usize> = $out_dim;
             let (data, dim) = borrow(&points).map_err(crate::errors::py_err)?;
             let out = run(py, || pointillist::warp::$name(data, dim))?;

@@ -57,6 +57,9 @@ pub enum Error {
 impl Error {
     /// Shorthand for [`Error::Parameter`].
     pub fn param(name: &'static str, reason: impl Into<String>) -> Self {
-        Error::Parameter { name, reason: reason.into() }
+        Error::Parameter {
+            name,
+            reason: reason.into(),
+        }
     }
 }

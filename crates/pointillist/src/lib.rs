@@ -35,8 +35,11 @@ pub mod prelude {
     pub use crate::points::{Domain, PointSet};
     pub use crate::sampler::{Sampler, Sequence};
     pub use crate::scramble::{
-        DigitalShift, DigitalShiftB, Lms, LmsB, LmsShift, LmsShiftB, Owen, OwenB, OwenTree, PermutationB, Unscrambled,
+        DigitalShift, DigitalShiftB, Lms, LmsB, LmsShift, LmsShiftB, Owen, OwenB, OwenTree,
+        PermutationB, Unscrambled,
     };
     pub use crate::seed::Seed;
-    pub use crate::sequence::{faure, halton, niederreiter, sobol, van_der_corput, Kronecker, Order};
+    pub use crate::sequence::{
+        faure, halton, niederreiter, sobol, van_der_corput, Kronecker, Order,
+    };
 }

@@ -23,11 +23,7 @@ pub struct PointSet {
 impl PointSet {
     /// Number of points.
     pub fn n(&self) -> usize {
-        if self.dim == 0 {
-            0
-        } else {
-            self.data.len() / self.dim
-        }
+        self.data.len().checked_div(self.dim).unwrap_or(0)
     }
 
     /// The coordinates of point `i`.

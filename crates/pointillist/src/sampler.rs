@@ -64,18 +64,27 @@ pub const CHUNK: usize = 4096;
 /// # Errors
 /// [`Error::Parameter`] for a length that is not a multiple of `dim`,
 /// [`Error::Capacity`] for a window past the end of the sequence.
-pub fn check_window<S: Sequence + ?Sized>(seq: &S, start: u64, out_len: usize) -> Result<(), Error> {
+pub fn check_window<S: Sequence + ?Sized>(
+    seq: &S,
+    start: u64,
+    out_len: usize,
+) -> Result<(), Error> {
     let dim = seq.dim();
-    if dim == 0 || out_len % dim != 0 {
+    if dim == 0 || !out_len.is_multiple_of(dim) {
         return Err(Error::param(
             "out",
             format!("buffer of {out_len} values is not a multiple of dim {dim}"),
         ));
     }
     let n = (out_len / dim) as u64;
-    let end = start.checked_add(n).unwrap_or(u64::MAX);
+    let end = start.saturating_add(n);
     if end > seq.max_points() || (start.checked_add(n).is_none()) {
-        return Err(Error::Capacity { sampler: seq.name(), start, end, max: seq.max_points() });
+        return Err(Error::Capacity {
+            sampler: seq.name(),
+            start,
+            end,
+            max: seq.max_points(),
+        });
     }
     Ok(())
 }
@@ -91,11 +100,20 @@ pub fn window<S: Sequence + ?Sized>(seq: &S, start: u64, n: usize) -> Result<Poi
         .ok_or_else(|| Error::param("n", format!("{n} points of dim {dim} overflow memory")))?;
     let end = start.saturating_add(n as u64);
     if end > seq.max_points() {
-        return Err(Error::Capacity { sampler: seq.name(), start, end, max: seq.max_points() });
+        return Err(Error::Capacity {
+            sampler: seq.name(),
+            start,
+            end,
+            max: seq.max_points(),
+        });
     }
     let mut data = vec![0.0; len];
     seq.fill(start, &mut data)?;
-    Ok(PointSet { data, dim, domain: seq.domain() })
+    Ok(PointSet {
+        data,
+        dim,
+        domain: seq.domain(),
+    })
 }
 
 /// The prefix `0..n`: what `Sampler::sample` means for every sequence.
@@ -127,9 +145,13 @@ pub const ONE_MINUS_EPSILON: f64 = 1.0 - f64::EPSILON / 2.0;
 /// [`Error::Parameter`] for negative values.
 pub fn non_negative(name: &'static str, value: i128) -> Result<u64, Error> {
     if value < 0 {
-        return Err(Error::param(name, format!("{value} is negative; {name} must be ≥ 0")));
+        return Err(Error::param(
+            name,
+            format!("{value} is negative; {name} must be ≥ 0"),
+        ));
     }
-    u64::try_from(value).map_err(|_| Error::param(name, format!("{value} is above the largest index 2^64 − 1")))
+    u64::try_from(value)
+        .map_err(|_| Error::param(name, format!("{value} is above the largest index 2^64 − 1")))
 }
 
 /// Validates a dimension given as a signed integer.
@@ -137,7 +159,8 @@ pub fn non_negative(name: &'static str, value: i128) -> Result<u64, Error> {
 /// # Errors
 /// [`Error::Parameter`] for negative values (the constructors check the range).
 pub fn dim_arg(value: i64) -> Result<usize, Error> {
-    usize::try_from(value).map_err(|_| Error::param("dim", format!("{value} is negative; dim must be ≥ 1")))
+    usize::try_from(value)
+        .map_err(|_| Error::param("dim", format!("{value} is negative; dim must be ≥ 1")))
 }
 
 /// Validates a base given as a signed integer.

@@ -6,10 +6,16 @@ use crate::error::Error;
 
 fn check_unit(name: &'static str, points: &[f64], dim: usize, want: usize) -> Result<(), Error> {
     if dim != want {
-        return Err(Error::param("points", format!("{name} needs points with {want} coordinates, got {dim}")));
+        return Err(Error::param(
+            "points",
+            format!("{name} needs points with {want} coordinates, got {dim}"),
+        ));
     }
     if let Some(bad) = points.iter().find(|x| !(**x >= 0.0 && **x < 1.0)) {
-        return Err(Error::param("points", format!("{name} needs coordinates in [0, 1), got {bad}")));
+        return Err(Error::param(
+            "points",
+            format!("{name} needs coordinates in [0, 1), got {bad}"),
+        ));
     }
     Ok(())
 }
@@ -42,7 +48,11 @@ fn concentric(u0: f64, u1: f64) -> (f64, f64) {
     if a == 0.0 && b == 0.0 {
         return (0.0, 0.0);
     }
-    let (r, theta) = if a.abs() > b.abs() { (a, FRAC_PI_4 * (b / a)) } else { (b, 2.0 * FRAC_PI_4 - FRAC_PI_4 * (a / b)) };
+    let (r, theta) = if a.abs() > b.abs() {
+        (a, FRAC_PI_4 * (b / a))
+    } else {
+        (b, 2.0 * FRAC_PI_4 - FRAC_PI_4 * (a / b))
+    };
     (r * theta.cos(), r * theta.sin())
 }
 
@@ -121,12 +131,15 @@ pub fn triangle_low_distortion(points: &[f64], dim: usize) -> Result<Vec<f64>, E
 /// # References
 /// 1. M. J. Wichura (1988). Algorithm AS 241: The percentage points of the
 ///    normal distribution. Applied Statistics 37(3):477–484. doi:10.2307/2347330
+#[allow(clippy::inconsistent_digit_grouping, clippy::excessive_precision)]
 pub fn normal_quantile(p: f64) -> f64 {
     let q = p - 0.5;
     if q.abs() <= 0.425 {
         let r = 0.180625 - q * q;
         return q
-            * (((((((r * 2509.080_928_730_122_7 + 33430.575_583_588_128) * r + 67265.770_927_008_7) * r
+            * (((((((r * 2509.080_928_730_122_7 + 33430.575_583_588_128) * r
+                + 67265.770_927_008_7)
+                * r
                 + 45921.953_931_549_87)
                 * r
                 + 13731.693_765_509_461)
@@ -136,7 +149,9 @@ pub fn normal_quantile(p: f64) -> f64 {
                 + 133.141_667_891_784_38)
                 * r
                 + 3.387_132_872_796_366_5)
-            / (((((((r * 5226.495_278_852_546 + 28729.085_735_721_943) * r + 39307.895_800_092_71) * r
+            / (((((((r * 5226.495_278_852_546 + 28729.085_735_721_943) * r
+                + 39307.895_800_092_71)
+                * r
                 + 21213.794_301_586_596)
                 * r
                 + 5394.196_021_424_751)
@@ -151,7 +166,9 @@ pub fn normal_quantile(p: f64) -> f64 {
     r = (-r.ln()).sqrt();
     let val = if r <= 5.0 {
         r -= 1.6;
-        (((((((r * 7.745_450_142_783_414e-4 + 0.022_723_844_989_269_184) * r + 0.241_780_725_177_450_6) * r
+        (((((((r * 7.745_450_142_783_414e-4 + 0.022_723_844_989_269_184) * r
+            + 0.241_780_725_177_450_6)
+            * r
             + 1.270_458_252_452_368_4)
             * r
             + 3.647_848_324_763_204_6)
@@ -161,7 +178,8 @@ pub fn normal_quantile(p: f64) -> f64 {
             + 4.630_337_846_156_545)
             * r
             + 1.423_437_110_749_683_5)
-            / (((((((r * 1.050_750_071_644_416_9e-9 + 5.475_938_084_995_345e-4) * r + 0.015_198_666_563_616_457)
+            / (((((((r * 1.050_750_071_644_416_9e-9 + 5.475_938_084_995_345e-4) * r
+                + 0.015_198_666_563_616_457)
                 * r
                 + 0.148_103_976_427_480_08)
                 * r
@@ -174,7 +192,8 @@ pub fn normal_quantile(p: f64) -> f64 {
                 + 1.0)
     } else {
         r -= 5.0;
-        (((((((r * 2.010_334_399_292_288_1e-7 + 2.711_555_568_743_487_6e-5) * r + 0.001_242_660_947_388_078_4)
+        (((((((r * 2.010_334_399_292_288_1e-7 + 2.711_555_568_743_487_6e-5) * r
+            + 0.001_242_660_947_388_078_4)
             * r
             + 0.026_532_189_526_576_124)
             * r
@@ -185,7 +204,8 @@ pub fn normal_quantile(p: f64) -> f64 {
             + 5.463_784_911_164_114)
             * r
             + 6.657_904_643_501_103)
-            / (((((((r * 2.044_263_103_389_939_8e-15 + 1.421_511_758_316_446e-7) * r + 1.846_318_317_510_054_8e-5)
+            / (((((((r * 2.044_263_103_389_939_8e-15 + 1.421_511_758_316_446e-7) * r
+                + 1.846_318_317_510_054_8e-5)
                 * r
                 + 7.868_691_311_456_133e-4)
                 * r
@@ -215,7 +235,10 @@ pub fn normal_quantile(p: f64) -> f64 {
 /// 1. M. J. Wichura (1988). Algorithm AS 241. Applied Statistics 37(3):477–484. doi:10.2307/2347330
 pub fn gaussian(points: &[f64], dim: usize) -> Result<Vec<f64>, Error> {
     if dim == 0 {
-        return Err(Error::param("points", "gaussian needs at least one coordinate"));
+        return Err(Error::param(
+            "points",
+            "gaussian needs at least one coordinate",
+        ));
     }
     if let Some(bad) = points.iter().find(|x| !(**x > 0.0 && **x < 1.0)) {
         return Err(Error::param(

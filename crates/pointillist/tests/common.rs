@@ -13,7 +13,11 @@ pub fn is_net_2d(xs: &[u32], ys: &[u32], m: u32, t: u32) -> bool {
         let mut counts = vec![0u32; 1usize << q];
         for (&x, &y) in xs.iter().zip(ys) {
             let bx = if k == 0 { 0 } else { (x >> (32 - k)) as usize };
-            let by = if q - k == 0 { 0 } else { (y >> (32 - (q - k))) as usize };
+            let by = if q - k == 0 {
+                0
+            } else {
+                (y >> (32 - (q - k))) as usize
+            };
             counts[(bx << (q - k)) | by] += 1;
         }
         if counts.iter().any(|&c| c != 1 << t) {

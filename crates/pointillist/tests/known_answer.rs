@@ -9,7 +9,10 @@ fn sobol_first_points_match_joe_kuo_construction() {
     // Dimension 3 of new-joe-kuo-6.21201: s = 2, a = 1, m = (1, 3): v1 = 1/2, v2 = 3/4.
     let s = sobol(3, Unscrambled, Order::Natural, None).unwrap();
     let p = s.sample(4).unwrap();
-    assert_eq!(p.data, vec![0.0, 0.0, 0.0, 0.5, 0.5, 0.5, 0.25, 0.75, 0.75, 0.75, 0.25, 0.25]);
+    assert_eq!(
+        p.data,
+        vec![0.0, 0.0, 0.0, 0.5, 0.5, 0.5, 0.25, 0.75, 0.75, 0.75, 0.25, 0.25]
+    );
     let cols = pointillist::sequence::sobol_columns(3).unwrap();
     // m3 from the recurrence m3 = 2·a1·m2 ⊕ 4·m1 ⊕ m1 = 6 ⊕ 4 ⊕ 1 = 3, so v3 = 3/8.
     assert_eq!(cols[2][2], 0b011u32 << 29);
@@ -19,10 +22,21 @@ fn sobol_first_points_match_joe_kuo_construction() {
 fn gray_and_natural_orders_give_the_same_set_at_powers_of_two() {
     for m in [0u32, 1, 5, 10] {
         let n = 1usize << m;
-        let mut a = sobol(5, Owen::new(Seed(3)), Order::Natural, None).unwrap().sample(n).unwrap().data;
-        let mut b = sobol(5, Owen::new(Seed(3)), Order::Gray, None).unwrap().sample(n).unwrap().data;
+        let mut a = sobol(5, Owen::new(Seed(3)), Order::Natural, None)
+            .unwrap()
+            .sample(n)
+            .unwrap()
+            .data;
+        let mut b = sobol(5, Owen::new(Seed(3)), Order::Gray, None)
+            .unwrap()
+            .sample(n)
+            .unwrap()
+            .data;
         let sort = |v: &mut Vec<f64>| {
-            let mut rows: Vec<Vec<u64>> = v.chunks(5).map(|r| r.iter().map(|x| x.to_bits()).collect()).collect();
+            let mut rows: Vec<Vec<u64>> = v
+                .chunks(5)
+                .map(|r| r.iter().map(|x| x.to_bits()).collect())
+                .collect();
             rows.sort();
             rows
         };
@@ -32,9 +46,17 @@ fn gray_and_natural_orders_give_the_same_set_at_powers_of_two() {
 
 #[test]
 fn radical_inverse_closed_forms() {
-    let v2 = van_der_corput(2, Unscrambled).unwrap().sample(8).unwrap().data;
+    let v2 = van_der_corput(2, Unscrambled)
+        .unwrap()
+        .sample(8)
+        .unwrap()
+        .data;
     assert_eq!(v2, vec![0.0, 0.5, 0.25, 0.75, 0.125, 0.625, 0.375, 0.875]);
-    let v3 = van_der_corput(3, Unscrambled).unwrap().sample(5).unwrap().data;
+    let v3 = van_der_corput(3, Unscrambled)
+        .unwrap()
+        .sample(5)
+        .unwrap()
+        .data;
     let want = [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0 / 9.0, 4.0 / 9.0];
     assert_eq!(v3, want.to_vec());
     let h = halton(3, Unscrambled).unwrap().sample(2).unwrap().data;
@@ -45,7 +67,20 @@ fn radical_inverse_closed_forms() {
 fn faure_base_3_values() {
     let f = faure(3, Unscrambled).unwrap().sample(4).unwrap().data;
     let third = 1.0 / 3.0;
-    let want = [0.0, 0.0, 0.0, third, third, third, 2.0 * third, 2.0 * third, 2.0 * third, 1.0 / 9.0, 4.0 / 9.0, 7.0 / 9.0];
+    let want = [
+        0.0,
+        0.0,
+        0.0,
+        third,
+        third,
+        third,
+        2.0 * third,
+        2.0 * third,
+        2.0 * third,
+        1.0 / 9.0,
+        4.0 / 9.0,
+        7.0 / 9.0,
+    ];
     for (a, b) in f.iter().zip(want) {
         assert!((a - b).abs() < 1e-16, "{f:?}");
     }
@@ -56,7 +91,10 @@ fn faure_base_3_values() {
 fn kronecker_r1_is_the_golden_ratio_sequence() {
     let k = Kronecker::r_d(1, None).unwrap().sample(3).unwrap().data;
     let g = (5f64.sqrt() - 1.0) / 2.0;
-    assert!((k[1] - g).abs() < 1e-15 && (k[2] - (2.0 * g).fract()).abs() < 1e-15, "{k:?}");
+    assert!(
+        (k[1] - g).abs() < 1e-15 && (k[2] - (2.0 * g).fract()).abs() < 1e-15,
+        "{k:?}"
+    );
     // R_2: φ_2 is the plastic number 1.324717957...
     assert!((pointillist::sequence::kronecker::phi_d(2) - 1.324_717_957_244_746).abs() < 1e-14);
 }
@@ -78,7 +116,10 @@ fn owen_scramblers_are_nested_permutations() {
     for _ in 0..20_000 {
         x = x.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
         let y = x ^ (x.rotate_left(7) >> (x % 31));
-        for (a, b) in [(Owen::apply(&ko, x), Owen::apply(&ko, y)), (OwenTree::apply(&kt, x), OwenTree::apply(&kt, y))] {
+        for (a, b) in [
+            (Owen::apply(&ko, x), Owen::apply(&ko, y)),
+            (OwenTree::apply(&kt, x), OwenTree::apply(&kt, y)),
+        ] {
             assert_eq!(common_prefix(a, b), common_prefix(x, y));
         }
     }
@@ -117,19 +158,40 @@ fn owen_scrambled_digits_are_uniform_over_seeds() {
 fn net_check_detects_non_nets() {
     // The helper must be able to fail: a duplicated coordinate is not a (0,m,2)-net.
     let xs: Vec<u32> = (0..256u32).map(|i| i.reverse_bits()).collect();
-    assert!(common::is_net_2d(&xs, &xs.iter().map(|x| !x).collect::<Vec<_>>(), 8, 0) == false);
+    assert!(!common::is_net_2d(
+        &xs,
+        &xs.iter().map(|x| !x).collect::<Vec<_>>(),
+        8,
+        0
+    ));
     assert!(!common::is_net_2d(&xs, &xs, 8, 0));
-    assert!(common::is_net_2d(&xs, &(0..256u32).map(|i| i << 24).collect::<Vec<_>>(), 8, 0));
+    assert!(common::is_net_2d(
+        &xs,
+        &(0..256u32).map(|i| i << 24).collect::<Vec<_>>(),
+        8,
+        0
+    ));
 }
 
 #[test]
 fn warps_land_in_their_domains() {
-    let p = sobol(2, Owen::new(Seed(1)), Order::Natural, None).unwrap().sample(1024).unwrap().data;
+    let p = sobol(2, Owen::new(Seed(1)), Order::Natural, None)
+        .unwrap()
+        .sample(1024)
+        .unwrap()
+        .data;
     let d = pointillist::warp::disk_concentric(&p, 2).unwrap();
-    assert!(d.chunks(2).all(|q| q[0] * q[0] + q[1] * q[1] <= 1.0 + 1e-12));
-    for f in [pointillist::warp::sphere_equal_area, pointillist::warp::hemisphere_cosine] {
+    assert!(d
+        .chunks(2)
+        .all(|q| q[0] * q[0] + q[1] * q[1] <= 1.0 + 1e-12));
+    for f in [
+        pointillist::warp::sphere_equal_area,
+        pointillist::warp::hemisphere_cosine,
+    ] {
         let s = f(&p, 2).unwrap();
-        assert!(s.chunks(3).all(|q| ((q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt() - 1.0).abs() < 1e-12));
+        assert!(s
+            .chunks(3)
+            .all(|q| ((q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt() - 1.0).abs() < 1e-12));
     }
     let h = pointillist::warp::hemisphere_cosine(&p, 2).unwrap();
     assert!(h.chunks(3).all(|q| q[2] >= 0.0));
@@ -141,7 +203,9 @@ fn warps_land_in_their_domains() {
     let ez2: f64 = s.chunks(3).map(|q| q[2] * q[2]).sum::<f64>() / 1024.0;
     assert!((ez2 - 1.0 / 3.0).abs() < 1e-3, "{ez2}");
     let t = pointillist::warp::triangle_low_distortion(&p, 2).unwrap();
-    assert!(t.chunks(3).all(|b| b.iter().all(|&x| x >= 0.0) && (b.iter().sum::<f64>() - 1.0).abs() < 1e-15));
+    assert!(t
+        .chunks(3)
+        .all(|b| b.iter().all(|&x| x >= 0.0) && (b.iter().sum::<f64>() - 1.0).abs() < 1e-15));
     assert!((pointillist::warp::normal_quantile(0.975) - 1.959_963_984_540_054).abs() < 1e-15);
     assert!((pointillist::warp::normal_quantile(1e-10) + 6.361_340_902_404_056).abs() < 1e-13);
 }

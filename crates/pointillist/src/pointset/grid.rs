@@ -42,7 +42,8 @@ impl Sampler for Grid {
         "grid"
     }
     fn sample(&self, n: usize) -> Result<PointSet, Error> {
-        let k = super::exact_root(n, self.dim).ok_or_else(|| super::not_a_power("grid", n, self.dim))?;
+        let k = super::exact_root(n, self.dim)
+            .ok_or_else(|| super::not_a_power("grid", n, self.dim))?;
         let mut data = super::alloc(n, self.dim)?;
         let mut c = vec![0usize; self.dim];
         for (i, row) in data.chunks_exact_mut(self.dim).enumerate() {
@@ -51,6 +52,10 @@ impl Sampler for Grid {
                 *x = (ci as f64 + 0.5) / k as f64;
             }
         }
-        Ok(PointSet { data, dim: self.dim, domain: Domain::UnitCube })
+        Ok(PointSet {
+            data,
+            dim: self.dim,
+            domain: Domain::UnitCube,
+        })
     }
 }

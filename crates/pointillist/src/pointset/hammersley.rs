@@ -25,8 +25,7 @@ pub struct Hammersley<P: DigitPermuter> {
     radical: Option<DigitalNetBaseB<P>>,
 }
 
-impl<P: DigitPermuter> Hammersley<P>
-{
+impl<P: DigitPermuter> Hammersley<P> {
     /// Hammersley with radical-inverse `bases` (dim = bases.len() + 1).
     ///
     /// # Errors
@@ -35,15 +34,22 @@ impl<P: DigitPermuter> Hammersley<P>
         let radical = if bases.is_empty() {
             None
         } else {
-            let specs = bases.iter().map(|&base| AxisSpec { base, matrix: None }).collect();
-            Some(DigitalNetBaseB::new("hammersley", specs, &permuter, 1u64 << 32)?)
+            let specs = bases
+                .iter()
+                .map(|&base| AxisSpec { base, matrix: None })
+                .collect();
+            Some(DigitalNetBaseB::new(
+                "hammersley",
+                specs,
+                &permuter,
+                1u64 << 32,
+            )?)
         };
         Ok(Self { radical })
     }
 }
 
-impl<P: DigitPermuter> Sampler for Hammersley<P>
-{
+impl<P: DigitPermuter> Sampler for Hammersley<P> {
     fn dim(&self) -> usize {
         1 + self.radical.as_ref().map_or(0, |r| r.dim())
     }
@@ -52,19 +58,30 @@ impl<P: DigitPermuter> Sampler for Hammersley<P>
     }
     fn sample(&self, n: usize) -> Result<PointSet, Error> {
         if n as u64 > 1u64 << 32 {
-            return Err(Error::Capacity { sampler: "hammersley", start: 0, end: n as u64, max: 1 << 32 });
+            return Err(Error::Capacity {
+                sampler: "hammersley",
+                start: 0,
+                end: n as u64,
+                max: 1 << 32,
+            });
         }
         let dim = self.dim();
         let mut data = super::alloc(n, dim)?;
-        data.par_chunks_mut(dim * CHUNK).enumerate().for_each(|(c, chunk)| {
-            for (k, row) in chunk.chunks_exact_mut(dim).enumerate() {
-                let i = c * CHUNK + k;
-                row[0] = i as f64 / n as f64;
-                if let Some(r) = &self.radical {
-                    r.point(i as u64, &mut row[1..]);
+        data.par_chunks_mut(dim * CHUNK)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                for (k, row) in chunk.chunks_exact_mut(dim).enumerate() {
+                    let i = c * CHUNK + k;
+                    row[0] = i as f64 / n as f64;
+                    if let Some(r) = &self.radical {
+                        r.point(i as u64, &mut row[1..]);
+                    }
                 }
-            }
-        });
-        Ok(PointSet { data, dim, domain: Domain::UnitCube })
+            });
+        Ok(PointSet {
+            data,
+            dim,
+            domain: Domain::UnitCube,
+        })
     }
 }

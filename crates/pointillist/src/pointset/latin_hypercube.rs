@@ -30,7 +30,11 @@ impl LatinHypercube {
     /// [`Error::Dim`] for `dim` outside 1..=2^20.
     pub fn new(dim: usize, seed: Seed, centered: bool) -> Result<Self, Error> {
         check_dim("latin_hypercube", dim, super::white_noise::MAX_DIM)?;
-        Ok(Self { dim, seed, centered })
+        Ok(Self {
+            dim,
+            seed,
+            centered,
+        })
     }
 }
 
@@ -54,10 +58,18 @@ impl Sampler for LatinHypercube {
                 perm.swap(i, j);
             }
             for (i, &p) in perm.iter().enumerate() {
-                let u = if self.centered { 0.5 } else { next_f64(&mut rng) };
+                let u = if self.centered {
+                    0.5
+                } else {
+                    next_f64(&mut rng)
+                };
                 data[i * dim + a] = ((p as f64 + u) / n as f64).min(ONE_MINUS_EPSILON);
             }
         }
-        Ok(PointSet { data, dim, domain: Domain::UnitCube })
+        Ok(PointSet {
+            data,
+            dim,
+            domain: Domain::UnitCube,
+        })
     }
 }

@@ -41,7 +41,10 @@ impl Rank1Lattice {
     /// [`Error::Dim`] for an empty vector.
     pub fn new(z: Vec<u64>, rotation: Option<Seed>) -> Result<Self, Error> {
         check_dim("rank1_lattice", z.len(), 1 << 20)?;
-        Ok(Self { generator: Generator::Vector(z), rotation })
+        Ok(Self {
+            generator: Generator::Vector(z),
+            rotation,
+        })
     }
 
     /// Korobov's lattice z = (1, a, a², …, a^{dim−1}) mod n.
@@ -51,9 +54,15 @@ impl Rank1Lattice {
     pub fn korobov(dim: usize, a: u64, rotation: Option<Seed>) -> Result<Self, Error> {
         check_dim("rank1_lattice", dim, 1 << 20)?;
         if a == 0 {
-            return Err(Error::param("korobov", "the Korobov multiplier a must be at least 1"));
+            return Err(Error::param(
+                "korobov",
+                "the Korobov multiplier a must be at least 1",
+            ));
         }
-        Ok(Self { generator: Generator::Korobov { a, dim }, rotation })
+        Ok(Self {
+            generator: Generator::Korobov { a, dim },
+            rotation,
+        })
     }
 
     fn vector(&self, n: usize) -> Vec<u64> {
@@ -77,14 +86,16 @@ impl Rank1Lattice {
 fn lattice_points(z: &[u64], n: usize) -> Result<Vec<f64>, Error> {
     let dim = z.len();
     let mut data = super::alloc(n, dim)?;
-    data.par_chunks_mut(dim * CHUNK).enumerate().for_each(|(c, chunk)| {
-        for (k, row) in chunk.chunks_exact_mut(dim).enumerate() {
-            let i = (c * CHUNK + k) as u128;
-            for (x, &zj) in row.iter_mut().zip(z) {
-                *x = ((i * zj as u128) % n as u128) as f64 / n as f64;
+    data.par_chunks_mut(dim * CHUNK)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            for (k, row) in chunk.chunks_exact_mut(dim).enumerate() {
+                let i = (c * CHUNK + k) as u128;
+                for (x, &zj) in row.iter_mut().zip(z) {
+                    *x = ((i * zj as u128) % n as u128) as f64 / n as f64;
+                }
             }
-        }
-    });
+        });
     Ok(data)
 }
 
@@ -104,7 +115,11 @@ impl Sampler for Rank1Lattice {
         if let Some(seed) = self.rotation {
             rotate_points(&mut data, &rotation_shifts(seed, z.len()));
         }
-        Ok(PointSet { data, dim: z.len(), domain: Domain::UnitCube })
+        Ok(PointSet {
+            data,
+            dim: z.len(),
+            domain: Domain::UnitCube,
+        })
     }
 }
 
@@ -150,12 +165,21 @@ impl Sampler for FibonacciLattice {
     }
     fn sample(&self, n: usize) -> Result<PointSet, Error> {
         if n == 0 {
-            return Ok(PointSet { data: Vec::new(), dim: 2, domain: Domain::UnitCube });
+            return Ok(PointSet {
+                data: Vec::new(),
+                dim: 2,
+                domain: Domain::UnitCube,
+            });
         }
         let fib = fibonacci_numbers(u64::MAX / 2);
         let k = fib.iter().rposition(|&f| f == n as u64).filter(|&k| k >= 1);
         let Some(k) = k else {
-            let below = fib.iter().rev().find(|&&f| f < n as u64).copied().unwrap_or(1);
+            let below = fib
+                .iter()
+                .rev()
+                .find(|&&f| f < n as u64)
+                .copied()
+                .unwrap_or(1);
             let above = fib.iter().find(|&&f| f > n as u64).copied().unwrap_or(1);
             return Err(Error::param(
                 "n",
@@ -167,6 +191,10 @@ impl Sampler for FibonacciLattice {
         if let Some(seed) = self.rotation {
             rotate_points(&mut data, &rotation_shifts(seed, 2));
         }
-        Ok(PointSet { data, dim: 2, domain: Domain::UnitCube })
+        Ok(PointSet {
+            data,
+            dim: 2,
+            domain: Domain::UnitCube,
+        })
     }
 }

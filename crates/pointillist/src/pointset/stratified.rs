@@ -40,18 +40,25 @@ impl Sampler for Stratified {
     }
     fn sample(&self, n: usize) -> Result<PointSet, Error> {
         let dim = self.dim;
-        let k = super::exact_root(n, dim).ok_or_else(|| super::not_a_power("stratified", n, dim))?;
+        let k =
+            super::exact_root(n, dim).ok_or_else(|| super::not_a_power("stratified", n, dim))?;
         let mut data = super::alloc(n, dim)?;
-        data.par_chunks_mut(dim * CHUNK).enumerate().for_each(|(b, chunk)| {
-            let mut rng = self.seed.rng(Stream::Block, b as u64);
-            let mut c = vec![0usize; dim];
-            for (r, row) in chunk.chunks_exact_mut(dim).enumerate() {
-                cell(b * CHUNK + r, k, &mut c);
-                for (x, &ci) in row.iter_mut().zip(&c) {
-                    *x = ((ci as f64 + next_f64(&mut rng)) / k as f64).min(ONE_MINUS_EPSILON);
+        data.par_chunks_mut(dim * CHUNK)
+            .enumerate()
+            .for_each(|(b, chunk)| {
+                let mut rng = self.seed.rng(Stream::Block, b as u64);
+                let mut c = vec![0usize; dim];
+                for (r, row) in chunk.chunks_exact_mut(dim).enumerate() {
+                    cell(b * CHUNK + r, k, &mut c);
+                    for (x, &ci) in row.iter_mut().zip(&c) {
+                        *x = ((ci as f64 + next_f64(&mut rng)) / k as f64).min(ONE_MINUS_EPSILON);
+                    }
                 }
-            }
-        });
-        Ok(PointSet { data, dim, domain: Domain::UnitCube })
+            });
+        Ok(PointSet {
+            data,
+            dim,
+            domain: Domain::UnitCube,
+        })
     }
 }

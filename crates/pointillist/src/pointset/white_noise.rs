@@ -44,12 +44,18 @@ impl Sampler for WhiteNoise {
     }
     fn sample(&self, n: usize) -> Result<PointSet, Error> {
         let mut data = super::alloc(n, self.dim)?;
-        data.par_chunks_mut(self.dim * CHUNK).enumerate().for_each(|(b, chunk)| {
-            let mut rng = self.seed.rng(Stream::Block, b as u64);
-            for x in chunk.iter_mut() {
-                *x = next_f64(&mut rng);
-            }
-        });
-        Ok(PointSet { data, dim: self.dim, domain: Domain::UnitCube })
+        data.par_chunks_mut(self.dim * CHUNK)
+            .enumerate()
+            .for_each(|(b, chunk)| {
+                let mut rng = self.seed.rng(Stream::Block, b as u64);
+                for x in chunk.iter_mut() {
+                    *x = next_f64(&mut rng);
+                }
+            });
+        Ok(PointSet {
+            data,
+            dim: self.dim,
+            domain: Domain::UnitCube,
+        })
     }
 }

@@ -49,13 +49,22 @@ impl DigitalShiftB {
 
     pub(crate) fn shifts(seed: Seed, axis: usize, base: u32, rows: usize) -> Vec<u32> {
         let mut rng = seed.rng(Stream::Shift, axis as u64);
-        (0..rows).map(|_| next_below(&mut rng, base as u64) as u32).collect()
+        (0..rows)
+            .map(|_| next_below(&mut rng, base as u64) as u32)
+            .collect()
     }
 }
 
 impl DigitPermuter for DigitalShiftB {
     type Axis = Vec<u32>;
-    fn axis(&self, axis: usize, base: u32, _m: &mut Vec<u32>, rows: usize, _cols: usize) -> Vec<u32> {
+    fn axis(
+        &self,
+        axis: usize,
+        base: u32,
+        _m: &mut Vec<u32>,
+        rows: usize,
+        _cols: usize,
+    ) -> Vec<u32> {
         Self::shifts(self.seed, axis, base, rows)
     }
     #[inline]

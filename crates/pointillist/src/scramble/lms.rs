@@ -159,7 +159,14 @@ impl LmsShiftB {
 
 impl DigitPermuter for LmsShiftB {
     type Axis = Vec<u32>;
-    fn axis(&self, axis: usize, base: u32, matrix: &mut Vec<u32>, rows: usize, cols: usize) -> Vec<u32> {
+    fn axis(
+        &self,
+        axis: usize,
+        base: u32,
+        matrix: &mut Vec<u32>,
+        rows: usize,
+        cols: usize,
+    ) -> Vec<u32> {
         lms_matrix(self.seed, axis, base, matrix, rows, cols);
         DigitalShiftB::shifts(self.seed, axis, base, rows)
     }

@@ -52,7 +52,14 @@ pub trait DigitPermuter: Send + Sync {
     type Axis: Send + Sync + Clone + std::fmt::Debug;
     /// Builds the state of coordinate `axis` in `base`; linear scramblers may
     /// replace `matrix` (`rows × cols`, row-major, entries in 0..base).
-    fn axis(&self, axis: usize, base: u32, matrix: &mut Vec<u32>, rows: usize, cols: usize) -> Self::Axis;
+    fn axis(
+        &self,
+        axis: usize,
+        base: u32,
+        matrix: &mut Vec<u32>,
+        rows: usize,
+        cols: usize,
+    ) -> Self::Axis;
     /// Maps the MSB-first digits (`digits[0]` has weight 1/base) in place.
     /// `cols` is the number of index digits: for radical-inverse
     /// constructions digits from `cols` on are zero before scrambling.
@@ -107,8 +114,15 @@ pub enum ScrambleKind {
 
 impl ScrambleKind {
     /// Every option token.
-    pub const ALL: [&'static str; 7] =
-        ["none", "digital_shift", "lms", "lms_shift", "owen", "owen_tree", "permutation"];
+    pub const ALL: [&'static str; 7] = [
+        "none",
+        "digital_shift",
+        "lms",
+        "lms_shift",
+        "owen",
+        "owen_tree",
+        "permutation",
+    ];
 
     /// Parses an option token; `allowed` lists what the sampler supports.
     ///

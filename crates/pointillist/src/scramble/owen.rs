@@ -85,7 +85,10 @@ impl IndexShuffle {
     /// A shuffle of `0..2^bits` keyed by `seed` (`1 <= bits <= 32`).
     pub fn new(seed: Seed, bits: u32) -> Self {
         debug_assert!((1..=32).contains(&bits));
-        Self { key: seed.key32(Stream::IndexShuffle, 0), bits }
+        Self {
+            key: seed.key32(Stream::IndexShuffle, 0),
+            bits,
+        }
     }
 
     /// The shuffled index (a bijection of `0..2^bits`).
@@ -93,7 +96,11 @@ impl IndexShuffle {
     pub fn apply(&self, index: u32) -> u32 {
         let drop = 32 - self.bits;
         let rev = index.reverse_bits() >> drop;
-        let mask = if self.bits == 32 { u32::MAX } else { (1u32 << self.bits) - 1 };
+        let mask = if self.bits == 32 {
+            u32::MAX
+        } else {
+            (1u32 << self.bits) - 1
+        };
         (lk_hash(rev, self.key) & mask).reverse_bits() >> drop
     }
 }
@@ -154,7 +161,7 @@ impl DigitPermuter for OwenB {
         // uniform digits: draw them from the hash of the full prefix.
         for d in digits[cols..].iter_mut() {
             h = mix64(h.wrapping_add(0x9E37_79B9_7F4A_7C15));
-            *d = ((h >> 32) * base as u64 >> 32) as u32;
+            *d = (((h >> 32) * base as u64) >> 32) as u32;
         }
     }
 }

@@ -88,10 +88,21 @@ fn position_hash(key: u64, k: usize) -> u32 {
 
 impl DigitPermuter for PermutationB {
     type Axis = PermutationAxis;
-    fn axis(&self, axis: usize, base: u32, _m: &mut Vec<u32>, rows: usize, _cols: usize) -> PermutationAxis {
+    fn axis(
+        &self,
+        axis: usize,
+        base: u32,
+        _m: &mut Vec<u32>,
+        rows: usize,
+        _cols: usize,
+    ) -> PermutationAxis {
         let key = self.seed.derive(Stream::Axis, axis as u64).0;
         let tables = if base <= TABLE_BASE {
-            (0..rows).flat_map(|k| (0..base).map(move |d| kensler_permute(d, base, position_hash(key, k)))).collect()
+            (0..rows)
+                .flat_map(|k| {
+                    (0..base).map(move |d| kensler_permute(d, base, position_hash(key, k)))
+                })
+                .collect()
         } else {
             Vec::new()
         };

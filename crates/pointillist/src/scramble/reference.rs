@@ -59,13 +59,21 @@ impl BinaryScrambler for OwenTree {
         let nodes = (1usize << self.depth) - 1;
         let mut rng = self.seed.rng(Stream::Axis, axis as u64);
         let bits = (0..nodes.div_ceil(64)).map(|_| rng.next_u64()).collect();
-        OwenTreeAxis { bits, depth: self.depth, key: self.seed.derive(Stream::Axis, axis as u64).0 }
+        OwenTreeAxis {
+            bits,
+            depth: self.depth,
+            key: self.seed.derive(Stream::Axis, axis as u64).0,
+        }
     }
     fn apply(t: &OwenTreeAxis, digits: u32) -> u32 {
         let mut out = 0u32;
         for level in 0..32u32 {
             // The node at `level` is named by the `level` digits above it.
-            let path = if level == 0 { 0 } else { (digits >> (32 - level)) as u64 };
+            let path = if level == 0 {
+                0
+            } else {
+                (digits >> (32 - level)) as u64
+            };
             let flip = if level < t.depth {
                 let node = ((1u64 << level) - 1 + path) as usize;
                 (t.bits[node / 64] >> (node % 64)) & 1

@@ -27,7 +27,10 @@ impl Order {
         match token {
             "natural" => Ok(Order::Natural),
             "gray" => Ok(Order::Gray),
-            _ => Err(Error::param("order", format!("{token:?} is not one of natural, gray"))),
+            _ => Err(Error::param(
+                "order",
+                format!("{token:?} is not one of natural, gray"),
+            )),
         }
     }
 }
@@ -58,8 +61,7 @@ pub struct DigitalNetB2<S: BinaryScrambler> {
     shuffle: Option<IndexShuffle>,
 }
 
-impl<S: BinaryScrambler> DigitalNetB2<S>
-{
+impl<S: BinaryScrambler> DigitalNetB2<S> {
     /// Builds the construction from per-axis columns.
     ///
     /// `bits` is log2 of the number of distinct points (32 for a sequence, m
@@ -79,9 +81,17 @@ impl<S: BinaryScrambler> DigitalNetB2<S>
             return Err(Error::param("bits", format!("{bits} is outside 1..=32")));
         }
         if columns.is_empty() {
-            return Err(Error::Dim { sampler: name, dim: 0, max: usize::MAX });
+            return Err(Error::Dim {
+                sampler: name,
+                dim: 0,
+                max: usize::MAX,
+            });
         }
-        let axes = columns.iter_mut().enumerate().map(|(a, c)| scrambler.axis(a, c)).collect();
+        let axes = columns
+            .iter_mut()
+            .enumerate()
+            .map(|(a, c)| scrambler.axis(a, c))
+            .collect();
         let prefix_xor = columns
             .iter()
             .map(|c| {
@@ -161,10 +171,18 @@ impl<S: BinaryScrambler> DigitalNetB2<S>
         let dim = self.dim;
         let i0 = self.natural_index(first);
         for (a, s) in state.iter_mut().enumerate() {
-            *s = if S::REVERSED { self.raw(a, i0).reverse_bits() } else { self.raw(a, i0) };
+            *s = if S::REVERSED {
+                self.raw(a, i0).reverse_bits()
+            } else {
+                self.raw(a, i0)
+            };
         }
         let out = |state: u32, a: usize| -> f64 {
-            let digits = if S::REVERSED { S::apply_rev(&self.axes[a], state) } else { S::apply(&self.axes[a], state) };
+            let digits = if S::REVERSED {
+                S::apply_rev(&self.axes[a], state)
+            } else {
+                S::apply(&self.axes[a], state)
+            };
             digits as f64 * INV_2_32
         };
         let mut rows = chunk.chunks_exact_mut(dim);
@@ -189,8 +207,7 @@ impl<S: BinaryScrambler> DigitalNetB2<S>
     }
 }
 
-impl<S: BinaryScrambler> Sampler for DigitalNetB2<S>
-{
+impl<S: BinaryScrambler> Sampler for DigitalNetB2<S> {
     fn dim(&self) -> usize {
         self.dim
     }
@@ -202,8 +219,7 @@ impl<S: BinaryScrambler> Sampler for DigitalNetB2<S>
     }
 }
 
-impl<S: BinaryScrambler> Sequence for DigitalNetB2<S>
-{
+impl<S: BinaryScrambler> Sequence for DigitalNetB2<S> {
     fn max_points(&self) -> u64 {
         1u64 << self.bits
     }
@@ -221,12 +237,14 @@ impl<S: BinaryScrambler> Sequence for DigitalNetB2<S>
         let dim = self.dim;
         if self.shuffle.is_some() {
             // A shuffled index has no cheap successor: evaluate each point.
-            out.par_chunks_mut(dim * CHUNK).enumerate().for_each(|(c, chunk)| {
-                let first = start + (c * CHUNK) as u64;
-                for (k, p) in chunk.chunks_exact_mut(dim).enumerate() {
-                    self.point(first + k as u64, p);
-                }
-            });
+            out.par_chunks_mut(dim * CHUNK)
+                .enumerate()
+                .for_each(|(c, chunk)| {
+                    let first = start + (c * CHUNK) as u64;
+                    for (k, p) in chunk.chunks_exact_mut(dim).enumerate() {
+                        self.point(first + k as u64, p);
+                    }
+                });
             return Ok(());
         }
         out.par_chunks_mut(dim * CHUNK).enumerate().for_each_init(
@@ -243,9 +261,17 @@ impl<S: BinaryScrambler> Sequence for DigitalNetB2<S>
 /// # Errors
 /// [`Error::Parameter`] for entries other than 0/1, more than 32 rows or
 /// columns, or a size mismatch.
-pub fn columns_from_bits(bits: &[u8], dim: usize, rows: usize, cols: usize) -> Result<Vec<[u32; 32]>, Error> {
+pub fn columns_from_bits(
+    bits: &[u8],
+    dim: usize,
+    rows: usize,
+    cols: usize,
+) -> Result<Vec<[u32; 32]>, Error> {
     if dim == 0 {
-        return Err(Error::param("matrices", "no generator matrix given (dim 0)"));
+        return Err(Error::param(
+            "matrices",
+            "no generator matrix given (dim 0)",
+        ));
     }
     if rows == 0 || rows > 32 || cols == 0 || cols > 32 {
         return Err(Error::param(
@@ -256,7 +282,11 @@ pub fn columns_from_bits(bits: &[u8], dim: usize, rows: usize, cols: usize) -> R
     if bits.len() != dim * rows * cols {
         return Err(Error::param(
             "matrices",
-            format!("expected {} entries for {dim} matrices of {rows} × {cols}, got {}", dim * rows * cols, bits.len()),
+            format!(
+                "expected {} entries for {dim} matrices of {rows} × {cols}, got {}",
+                dim * rows * cols,
+                bits.len()
+            ),
         ));
     }
     let mut out = vec![[0u32; 32]; dim];
@@ -267,7 +297,9 @@ pub fn columns_from_bits(bits: &[u8], dim: usize, rows: usize, cols: usize) -> R
                 if v > 1 {
                     return Err(Error::param(
                         "matrices",
-                        format!("entry {v} at matrix {a}, row {r}, column {j} is not a bit (0 or 1)"),
+                        format!(
+                            "entry {v} at matrix {a}, row {r}, column {j} is not a bit (0 or 1)"
+                        ),
                     ));
                 }
                 out[a][j] |= (v as u32) << (31 - r);

@@ -12,7 +12,11 @@ pub fn primes(count: usize) -> Vec<u32> {
     let mut out: Vec<u32> = Vec::with_capacity(count);
     let mut c = 2u32;
     while out.len() < count {
-        if out.iter().take_while(|&&p| p * p <= c).all(|&p| c % p != 0) {
+        if out
+            .iter()
+            .take_while(|&&p| p * p <= c)
+            .all(|&p| !c.is_multiple_of(p))
+        {
             out.push(c);
         }
         c += 1;
@@ -27,7 +31,7 @@ pub fn is_prime(b: u64) -> bool {
     }
     let mut p = 2u64;
     while p * p <= b {
-        if b % p == 0 {
+        if b.is_multiple_of(p) {
             return false;
         }
         p += 1;
@@ -101,8 +105,7 @@ pub struct DigitalNetBaseB<P: DigitPermuter> {
     max_points: u64,
 }
 
-impl<P: DigitPermuter> DigitalNetBaseB<P>
-{
+impl<P: DigitPermuter> DigitalNetBaseB<P> {
     /// Builds the construction from per-axis specs.
     ///
     /// `max_points` is the number of distinct points (b^m for an m-column net).
@@ -110,7 +113,12 @@ impl<P: DigitPermuter> DigitalNetBaseB<P>
     /// # Errors
     /// [`Error::Parameter`] for a non-prime base, a matrix with more rows than
     /// the precision allows, or entries outside 0..base.
-    pub fn new(name: &'static str, specs: Vec<AxisSpec>, permuter: &P, max_points: u64) -> Result<Self, Error> {
+    pub fn new(
+        name: &'static str,
+        specs: Vec<AxisSpec>,
+        permuter: &P,
+        max_points: u64,
+    ) -> Result<Self, Error> {
         let mut axes = Vec::with_capacity(specs.len());
         for (a, spec) in specs.into_iter().enumerate() {
             let base = spec.base;
@@ -130,7 +138,10 @@ impl<P: DigitPermuter> DigitalNetBaseB<P>
                         ));
                     }
                     if let Some(bad) = m.iter().find(|&&v| v >= base) {
-                        return Err(Error::param("matrices", format!("entry {bad} is not a digit of base {base}")));
+                        return Err(Error::param(
+                            "matrices",
+                            format!("entry {bad} is not a digit of base {base}"),
+                        ));
                     }
                     // Zero rows below the given ones: those digits are 0 before scrambling.
                     m.resize(precision * c, 0);
@@ -159,12 +170,29 @@ impl<P: DigitPermuter> DigitalNetBaseB<P>
                 place[k] = p;
                 p *= base as u64;
             }
-            axes.push(RadicalAxis { base, cols, rows, matrix, place, scale: p as f64, matrix_is_radical: radical, state });
+            axes.push(RadicalAxis {
+                base,
+                cols,
+                rows,
+                matrix,
+                place,
+                scale: p as f64,
+                matrix_is_radical: radical,
+                state,
+            });
         }
         if axes.is_empty() {
-            return Err(Error::Dim { sampler: name, dim: 0, max: usize::MAX });
+            return Err(Error::Dim {
+                sampler: name,
+                dim: 0,
+                max: usize::MAX,
+            });
         }
-        Ok(Self { name, axes, max_points })
+        Ok(Self {
+            name,
+            axes,
+            max_points,
+        })
     }
 
     /// Output digits of coordinate `a` at `index`, MSB first, into `digits`.
@@ -206,7 +234,16 @@ impl<P: DigitPermuter> DigitalNetBaseB<P>
                 }
             }
         }
-        P::apply(&ax.state, ax.base, &mut digits[..ax.rows], if ax.matrix_is_radical { ax.cols } else { ax.rows });
+        P::apply(
+            &ax.state,
+            ax.base,
+            &mut digits[..ax.rows],
+            if ax.matrix_is_radical {
+                ax.cols
+            } else {
+                ax.rows
+            },
+        );
         ax.rows
     }
 
@@ -215,7 +252,11 @@ impl<P: DigitPermuter> DigitalNetBaseB<P>
         let mut digits = [0u32; 64];
         let rows = self.digits(a, index, &mut digits);
         let ax = &self.axes[a];
-        let num: u64 = digits[..rows].iter().zip(&ax.place).map(|(&d, &p)| d as u64 * p).sum();
+        let num: u64 = digits[..rows]
+            .iter()
+            .zip(&ax.place)
+            .map(|(&d, &p)| d as u64 * p)
+            .sum();
         (num as f64 / ax.scale).min(ONE_MINUS_EPSILON)
     }
 
@@ -246,7 +287,11 @@ impl<P: DigitPermuter> DigitalNetBaseB<P>
                 i /= b as u64;
                 k += 1;
             }
-            let mut num: u64 = digits[..ax.rows].iter().zip(&ax.place).map(|(&d, &p)| d as u64 * p).sum();
+            let mut num: u64 = digits[..ax.rows]
+                .iter()
+                .zip(&ax.place)
+                .map(|(&d, &p)| d as u64 * p)
+                .sum();
             for row in chunk.chunks_exact_mut(dim) {
                 row[a] = (num as f64 / ax.scale).min(ONE_MINUS_EPSILON);
                 let mut k = 0;
@@ -268,8 +313,7 @@ impl<P: DigitPermuter> DigitalNetBaseB<P>
     }
 }
 
-impl<P: DigitPermuter> Sampler for DigitalNetBaseB<P>
-{
+impl<P: DigitPermuter> Sampler for DigitalNetBaseB<P> {
     fn dim(&self) -> usize {
         self.axes.len()
     }
@@ -281,8 +325,7 @@ impl<P: DigitPermuter> Sampler for DigitalNetBaseB<P>
     }
 }
 
-impl<P: DigitPermuter> Sequence for DigitalNetBaseB<P>
-{
+impl<P: DigitPermuter> Sequence for DigitalNetBaseB<P> {
     fn max_points(&self) -> u64 {
         self.max_points
     }
@@ -298,16 +341,18 @@ impl<P: DigitPermuter> Sequence for DigitalNetBaseB<P>
         check_window(self, start, out.len())?;
         let dim = self.axes.len();
         let radical = P::IDENTITY && self.axes.iter().all(|a| a.matrix.is_none());
-        out.par_chunks_mut(dim * CHUNK).enumerate().for_each(|(c, chunk)| {
-            let first = start + (c * CHUNK) as u64;
-            if radical {
-                self.fill_radical_chunk(first, chunk);
-            } else {
-                for (k, p) in chunk.chunks_exact_mut(dim).enumerate() {
-                    self.point(first + k as u64, p);
+        out.par_chunks_mut(dim * CHUNK)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                let first = start + (c * CHUNK) as u64;
+                if radical {
+                    self.fill_radical_chunk(first, chunk);
+                } else {
+                    for (k, p) in chunk.chunks_exact_mut(dim).enumerate() {
+                        self.point(first + k as u64, p);
+                    }
                 }
-            }
-        });
+            });
         Ok(())
     }
 }

@@ -54,13 +54,15 @@ pub fn faure_matrix(axis: u32, base: u32, size: usize) -> Vec<u32> {
 /// # References
 /// 1. H. Faure (1982). Discrépance de suites associées à un système de
 ///    numération (en dimension s). Acta Arith. 41(4):337–351. doi:10.4064/aa-41-4-337-351
-pub fn faure<P: DigitPermuter>(dim: usize, permuter: P) -> Result<DigitalNetBaseB<P>, Error>
-{
+pub fn faure<P: DigitPermuter>(dim: usize, permuter: P) -> Result<DigitalNetBaseB<P>, Error> {
     check_dim("faure", dim, FAURE_MAX_DIM)?;
     let base = faure_base(dim);
     let size = index_digits(base, output_digits(base));
     let specs = (0..dim as u32)
-        .map(|a| AxisSpec { base, matrix: Some((faure_matrix(a, base, size), size, size)) })
+        .map(|a| AxisSpec {
+            base,
+            matrix: Some((faure_matrix(a, base, size), size, size)),
+        })
         .collect();
     DigitalNetBaseB::new("faure", specs, &permuter, 1u64 << 32)
 }
@@ -85,8 +87,7 @@ pub fn digital_net<P: DigitPermuter>(
     rows: usize,
     cols: usize,
     permuter: P,
-) -> Result<DigitalNetBaseB<P>, Error>
-{
+) -> Result<DigitalNetBaseB<P>, Error> {
     if !is_prime(base as u64) {
         return Err(Error::param("base", format!("{base} is not a prime")));
     }
@@ -94,7 +95,10 @@ pub fn digital_net<P: DigitPermuter>(
     if dim == 0 || rows == 0 || cols == 0 || expected != Some(matrices.len()) {
         return Err(Error::param(
             "matrices",
-            format!("expected {dim} non-empty matrices of {rows} × {cols} entries, got {} entries", matrices.len()),
+            format!(
+                "expected {dim} non-empty matrices of {rows} × {cols} entries, got {} entries",
+                matrices.len()
+            ),
         ));
     }
     let mut max = 1u64;
@@ -103,7 +107,10 @@ pub fn digital_net<P: DigitPermuter>(
     }
     let specs = matrices
         .chunks_exact(rows * cols)
-        .map(|m| AxisSpec { base, matrix: Some((m.to_vec(), rows, cols)) })
+        .map(|m| AxisSpec {
+            base,
+            matrix: Some((m.to_vec(), rows, cols)),
+        })
         .collect();
     DigitalNetBaseB::new("digital_net", specs, &permuter, max)
 }

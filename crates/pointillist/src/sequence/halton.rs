@@ -29,10 +29,12 @@ pub const HALTON_MAX_DIM: usize = 1000;
 ///    of points in evaluating multi-dimensional integrals. Numer. Math. 2:84–90.
 ///    doi:10.1007/BF01386213
 /// 2. A. B. Owen (2017). A randomized Halton algorithm in R. arXiv:1706.02808.
-pub fn halton<P: DigitPermuter>(dim: usize, permuter: P) -> Result<DigitalNetBaseB<P>, Error>
-{
+pub fn halton<P: DigitPermuter>(dim: usize, permuter: P) -> Result<DigitalNetBaseB<P>, Error> {
     check_dim("halton", dim, HALTON_MAX_DIM)?;
-    let specs = primes(dim).into_iter().map(|base| AxisSpec { base, matrix: None }).collect();
+    let specs = primes(dim)
+        .into_iter()
+        .map(|base| AxisSpec { base, matrix: None })
+        .collect();
     DigitalNetBaseB::new("halton", specs, &permuter, 1u64 << 32)
 }
 
@@ -47,7 +49,14 @@ pub fn halton<P: DigitPermuter>(dim: usize, permuter: P) -> Result<DigitalNetBas
 /// # References
 /// 1. J. G. van der Corput (1935). Verteilungsfunktionen. Proc. Akad. Wet.
 ///    Amsterdam 38:813–821.
-pub fn van_der_corput<P: DigitPermuter>(base: u32, permuter: P) -> Result<DigitalNetBaseB<P>, Error>
-{
-    DigitalNetBaseB::new("van_der_corput", vec![AxisSpec { base, matrix: None }], &permuter, 1u64 << 32)
+pub fn van_der_corput<P: DigitPermuter>(
+    base: u32,
+    permuter: P,
+) -> Result<DigitalNetBaseB<P>, Error> {
+    DigitalNetBaseB::new(
+        "van_der_corput",
+        vec![AxisSpec { base, matrix: None }],
+        &permuter,
+        1u64 << 32,
+    )
 }

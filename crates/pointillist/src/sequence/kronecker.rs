@@ -72,15 +72,23 @@ impl Kronecker {
         let mut fixed = Vec::with_capacity(alpha.len());
         for (j, &a) in alpha.iter().enumerate() {
             if !(a > 0.0 && a < 1.0) {
-                return Err(Error::param("alpha", format!("alpha[{j}] = {a} is not in (0, 1)")));
+                return Err(Error::param(
+                    "alpha",
+                    format!("alpha[{j}] = {a} is not in (0, 1)"),
+                ));
             }
             fixed.push((a * TWO_64) as u64);
         }
         let shift = match rotation {
-            Some(seed) => (0..alpha.len()).map(|j| seed.derive(Stream::Shift, j as u64).0).collect(),
+            Some(seed) => (0..alpha.len())
+                .map(|j| seed.derive(Stream::Shift, j as u64).0)
+                .collect(),
             None => vec![0; alpha.len()],
         };
-        Ok(Self { alpha: fixed, shift })
+        Ok(Self {
+            alpha: fixed,
+            shift,
+        })
     }
 
     /// The fixed-point α_j · 2^64 actually used.

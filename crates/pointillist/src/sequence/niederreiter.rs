@@ -18,7 +18,10 @@ pub fn niederreiter_polynomials() -> Vec<u64> {
     let _base = lines.next();
     let mut polys = Vec::new();
     for line in lines {
-        let f: Vec<u64> = line.split_whitespace().filter_map(|t| t.parse().ok()).collect();
+        let f: Vec<u64> = line
+            .split_whitespace()
+            .filter_map(|t| t.parse().ok())
+            .collect();
         if f.len() < 2 {
             break;
         }
@@ -120,7 +123,13 @@ pub fn niederreiter<S: BinaryScrambler>(
     scrambler: S,
     order: Order,
     shuffle: Option<Seed>,
-) -> Result<DigitalNetB2<S>, Error>
-{
-    DigitalNetB2::from_columns("niederreiter", niederreiter_columns(dim)?, 32, &scrambler, order, shuffle)
+) -> Result<DigitalNetB2<S>, Error> {
+    DigitalNetB2::from_columns(
+        "niederreiter",
+        niederreiter_columns(dim)?,
+        32,
+        &scrambler,
+        order,
+        shuffle,
+    )
 }

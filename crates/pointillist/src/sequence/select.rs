@@ -5,21 +5,37 @@
 
 use super::adapters::Rotated;
 use super::digital_net_b2::{columns_from_bits, DigitalNetB2, Order};
-use super::{digital_net as digital_net_b, faure as faure_b, halton as halton_b, van_der_corput as vdc_b};
+use super::{
+    digital_net as digital_net_b, faure as faure_b, halton as halton_b, van_der_corput as vdc_b,
+};
 use super::{niederreiter::niederreiter_columns, sobol::sobol_columns, Kronecker};
 use crate::error::Error;
 use crate::pointset::{FibonacciLattice, Hammersley, Rank1Lattice};
 use crate::sampler::{Sampler, Sequence};
 use crate::scramble::{
-    DigitalShift, DigitalShiftB, Lms, LmsB, LmsShift, LmsShiftB, Owen, OwenB, OwenTree, PermutationB, ScrambleKind,
-    Unscrambled,
+    DigitalShift, DigitalShiftB, Lms, LmsB, LmsShift, LmsShiftB, Owen, OwenB, OwenTree,
+    PermutationB, ScrambleKind, Unscrambled,
 };
 use crate::seed::Seed;
 
 /// Scramble tokens of base-2 constructions.
-pub const BINARY_SCRAMBLES: [&str; 6] = ["none", "digital_shift", "lms", "lms_shift", "owen", "owen_tree"];
+pub const BINARY_SCRAMBLES: [&str; 6] = [
+    "none",
+    "digital_shift",
+    "lms",
+    "lms_shift",
+    "owen",
+    "owen_tree",
+];
 /// Scramble tokens of base-b constructions.
-pub const BASE_B_SCRAMBLES: [&str; 6] = ["none", "digital_shift", "lms", "lms_shift", "owen", "permutation"];
+pub const BASE_B_SCRAMBLES: [&str; 6] = [
+    "none",
+    "digital_shift",
+    "lms",
+    "lms_shift",
+    "owen",
+    "permutation",
+];
 /// Randomisation tokens of lattices and Kronecker sequences.
 pub const ROTATIONS: [&str; 2] = ["none", "rotation"];
 /// Explicit levels of the `owen_tree` scrambler (deeper levels hash per node).
@@ -36,7 +52,9 @@ fn boxed_b2<S>(
 where
     S: crate::scramble::BinaryScrambler + 'static,
 {
-    Ok(Box::new(DigitalNetB2::from_columns(name, columns, bits, &s, order, shuffle)?))
+    Ok(Box::new(DigitalNetB2::from_columns(
+        name, columns, bits, &s, order, shuffle,
+    )?))
 }
 
 /// A base-2 digital construction from columns, with a scramble token.
@@ -57,11 +75,22 @@ pub fn binary(
     let shuffle = shuffle.then_some(seed);
     match ScrambleKind::parse(scramble, &BINARY_SCRAMBLES)? {
         ScrambleKind::None => boxed_b2(name, columns, bits, Unscrambled, order, shuffle),
-        ScrambleKind::DigitalShift => boxed_b2(name, columns, bits, DigitalShift::new(seed), order, shuffle),
+        ScrambleKind::DigitalShift => {
+            boxed_b2(name, columns, bits, DigitalShift::new(seed), order, shuffle)
+        }
         ScrambleKind::Lms => boxed_b2(name, columns, bits, Lms::new(seed), order, shuffle),
-        ScrambleKind::LmsShift => boxed_b2(name, columns, bits, LmsShift::new(seed), order, shuffle),
+        ScrambleKind::LmsShift => {
+            boxed_b2(name, columns, bits, LmsShift::new(seed), order, shuffle)
+        }
         ScrambleKind::Owen => boxed_b2(name, columns, bits, Owen::new(seed), order, shuffle),
-        ScrambleKind::OwenTree => boxed_b2(name, columns, bits, OwenTree::new(seed, OWEN_TREE_DEPTH)?, order, shuffle),
+        ScrambleKind::OwenTree => boxed_b2(
+            name,
+            columns,
+            bits,
+            OwenTree::new(seed, OWEN_TREE_DEPTH)?,
+            order,
+            shuffle,
+        ),
         ScrambleKind::Permutation => unreachable!("rejected by parse"),
     }
 }
@@ -70,16 +99,44 @@ pub fn binary(
 ///
 /// # Errors
 /// [`Error::Dim`] and [`Error::Parameter`] as the constructors.
-pub fn sobol(dim: usize, scramble: &str, seed: u64, order: &str, shuffle: bool) -> Result<Box<dyn Sequence>, Error> {
-    binary("sobol", sobol_columns(dim)?, 32, scramble, seed, order, shuffle)
+pub fn sobol(
+    dim: usize,
+    scramble: &str,
+    seed: u64,
+    order: &str,
+    shuffle: bool,
+) -> Result<Box<dyn Sequence>, Error> {
+    binary(
+        "sobol",
+        sobol_columns(dim)?,
+        32,
+        scramble,
+        seed,
+        order,
+        shuffle,
+    )
 }
 
 /// Niederreiter (base 2) with a scramble token.
 ///
 /// # Errors
 /// [`Error::Dim`] and [`Error::Parameter`] as the constructors.
-pub fn niederreiter(dim: usize, scramble: &str, seed: u64, order: &str, shuffle: bool) -> Result<Box<dyn Sequence>, Error> {
-    binary("niederreiter", niederreiter_columns(dim)?, 32, scramble, seed, order, shuffle)
+pub fn niederreiter(
+    dim: usize,
+    scramble: &str,
+    seed: u64,
+    order: &str,
+    shuffle: bool,
+) -> Result<Box<dyn Sequence>, Error> {
+    binary(
+        "niederreiter",
+        niederreiter_columns(dim)?,
+        32,
+        scramble,
+        seed,
+        order,
+        shuffle,
+    )
 }
 
 /// A base-2 digital net from user bit matrices (`dim × rows × cols`); it has
@@ -99,7 +156,15 @@ pub fn digital_net_b2(
     shuffle: bool,
 ) -> Result<Box<dyn Sequence>, Error> {
     let columns = columns_from_bits(bits, dim, rows, cols)?;
-    binary("digital_net", columns, cols as u32, scramble, seed, order, shuffle)
+    binary(
+        "digital_net",
+        columns,
+        cols as u32,
+        scramble,
+        seed,
+        order,
+        shuffle,
+    )
 }
 
 macro_rules! with_permuter {
@@ -140,7 +205,9 @@ macro_rules! with_permuter {
 /// # Errors
 /// [`Error::Dim`] and [`Error::Parameter`] as the constructors.
 pub fn halton(dim: usize, scramble: &str, seed: u64) -> Result<Box<dyn Sequence>, Error> {
-    with_permuter!(scramble, seed, |p| Ok(Box::new(halton_b(dim, p)?) as Box<dyn Sequence>))
+    with_permuter!(scramble, seed, |p| Ok(
+        Box::new(halton_b(dim, p)?) as Box<dyn Sequence>
+    ))
 }
 
 /// Faure with a scramble token.
@@ -148,7 +215,9 @@ pub fn halton(dim: usize, scramble: &str, seed: u64) -> Result<Box<dyn Sequence>
 /// # Errors
 /// [`Error::Dim`] and [`Error::Parameter`] as the constructors.
 pub fn faure(dim: usize, scramble: &str, seed: u64) -> Result<Box<dyn Sequence>, Error> {
-    with_permuter!(scramble, seed, |p| Ok(Box::new(faure_b(dim, p)?) as Box<dyn Sequence>))
+    with_permuter!(scramble, seed, |p| Ok(
+        Box::new(faure_b(dim, p)?) as Box<dyn Sequence>
+    ))
 }
 
 /// Van der Corput in a prime base with a scramble token.
@@ -156,7 +225,9 @@ pub fn faure(dim: usize, scramble: &str, seed: u64) -> Result<Box<dyn Sequence>,
 /// # Errors
 /// [`Error::Parameter`] for a non-prime base or an unknown token.
 pub fn van_der_corput(base: u32, scramble: &str, seed: u64) -> Result<Box<dyn Sequence>, Error> {
-    with_permuter!(scramble, seed, |p| Ok(Box::new(vdc_b(base, p)?) as Box<dyn Sequence>))
+    with_permuter!(scramble, seed, |p| Ok(
+        Box::new(vdc_b(base, p)?) as Box<dyn Sequence>
+    ))
 }
 
 /// A prime-base digital net from user matrices with a scramble token.
@@ -172,9 +243,9 @@ pub fn digital_net(
     scramble: &str,
     seed: u64,
 ) -> Result<Box<dyn Sequence>, Error> {
-    with_permuter!(scramble, seed, |p| Ok(
-        Box::new(digital_net_b(base, matrices, dim, rows, cols, p)?) as Box<dyn Sequence>
-    ))
+    with_permuter!(scramble, seed, |p| Ok(Box::new(digital_net_b(
+        base, matrices, dim, rows, cols, p
+    )?) as Box<dyn Sequence>))
 }
 
 /// Hammersley with radical-inverse bases and a scramble token.
@@ -182,14 +253,19 @@ pub fn digital_net(
 /// # Errors
 /// [`Error::Parameter`] for a non-prime base or an unknown token.
 pub fn hammersley(bases: &[u32], scramble: &str, seed: u64) -> Result<Box<dyn Sampler>, Error> {
-    with_permuter!(scramble, seed, |p| Ok(Box::new(Hammersley::new(bases, p)?) as Box<dyn Sampler>))
+    with_permuter!(scramble, seed, |p| Ok(
+        Box::new(Hammersley::new(bases, p)?) as Box<dyn Sampler>
+    ))
 }
 
 fn rotation(randomize: &str, seed: u64) -> Result<Option<Seed>, Error> {
     match randomize {
         "none" => Ok(None),
         "rotation" => Ok(Some(Seed(seed))),
-        _ => Err(Error::param("randomize", format!("{randomize:?} is not one of {}", ROTATIONS.join(", ")))),
+        _ => Err(Error::param(
+            "randomize",
+            format!("{randomize:?} is not one of {}", ROTATIONS.join(", ")),
+        )),
     }
 }
 
@@ -197,12 +273,20 @@ fn rotation(randomize: &str, seed: u64) -> Result<Option<Seed>, Error> {
 ///
 /// # Errors
 /// As [`Kronecker::with_alpha`], plus unknown tokens.
-pub fn kronecker(dim: usize, alpha: Option<&[f64]>, randomize: &str, seed: u64) -> Result<Box<dyn Sequence>, Error> {
+pub fn kronecker(
+    dim: usize,
+    alpha: Option<&[f64]>,
+    randomize: &str,
+    seed: u64,
+) -> Result<Box<dyn Sequence>, Error> {
     let rot = rotation(randomize, seed)?;
     let k = match alpha {
         Some(a) => {
             if a.len() != dim {
-                return Err(Error::param("alpha", format!("{} values for dim {dim}", a.len())));
+                return Err(Error::param(
+                    "alpha",
+                    format!("{} values for dim {dim}", a.len()),
+                ));
             }
             Kronecker::with_alpha(a, rot)?
         }
@@ -225,7 +309,10 @@ pub fn rank1_lattice(
     match (z, korobov) {
         (Some(z), None) => Ok(Box::new(Rank1Lattice::new(z, rot)?)),
         (None, Some((dim, a))) => Ok(Box::new(Rank1Lattice::korobov(dim, a, rot)?)),
-        _ => Err(Error::param("generating_vector", "give exactly one of a generating vector or a Korobov multiplier")),
+        _ => Err(Error::param(
+            "generating_vector",
+            "give exactly one of a generating vector or a Korobov multiplier",
+        )),
     }
 }
 

@@ -12,7 +12,12 @@ static TABLE: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/sobol_joe_kuo.bi
 pub const SOBOL_MAX_DIM: usize = 21_201;
 
 fn word(i: usize) -> u32 {
-    u32::from_le_bytes([TABLE[4 * i], TABLE[4 * i + 1], TABLE[4 * i + 2], TABLE[4 * i + 3]])
+    u32::from_le_bytes([
+        TABLE[4 * i],
+        TABLE[4 * i + 1],
+        TABLE[4 * i + 2],
+        TABLE[4 * i + 3],
+    ])
 }
 
 /// The 32 generator columns of the first `dim` Sobol' coordinates.
@@ -37,8 +42,8 @@ pub fn sobol_columns(dim: usize) -> Result<Vec<[u32; 32]>, Error> {
         let s = word(pos) as usize;
         let a = word(pos + 1);
         let mut v = [0u32; 32];
-        for k in 0..s.min(32) {
-            v[k] = word(pos + 2 + k) << (31 - k);
+        for (k, vk) in v.iter_mut().enumerate().take(s) {
+            *vk = word(pos + 2 + k) << (31 - k);
         }
         for k in s..32 {
             let mut x = v[k - s] ^ (v[k - s] >> s);
@@ -83,7 +88,6 @@ pub fn sobol<S: BinaryScrambler>(
     scrambler: S,
     order: Order,
     shuffle: Option<Seed>,
-) -> Result<DigitalNetB2<S>, Error>
-{
+) -> Result<DigitalNetB2<S>, Error> {
     DigitalNetB2::from_columns("sobol", sobol_columns(dim)?, 32, &scrambler, order, shuffle)
 }
