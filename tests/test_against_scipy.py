@@ -89,3 +89,8 @@ def test_qmc_engine_adapter():
     eng.fast_forward(8)
     np.testing.assert_array_equal(eng.random(4), seq.sample(4, start=16))
     assert qmc.discrepancy(seq.sample_base2(8)) < qmc.discrepancy(pt.WhiteNoise(2, rng=1).sample(256))
+
+
+def test_all_21201_sobol_dimensions_equal_scipy():
+    ours = pt.Sobol(21201, scramble="none", order="gray").sample_base2(6)
+    np.testing.assert_array_equal(ours, qmc.Sobol(21201, scramble=False).random_base2(6))
