@@ -42,17 +42,23 @@ pub trait Sequence: Sampler {
     /// [`Error::Parameter`] when `out.len()` is not a multiple of `dim`.
     fn fill(&self, start: u64, out: &mut [f64]) -> Result<(), Error> {
         check_window(self, start, out.len())?;
-        let dim = self.dim();
-        out.par_chunks_mut(dim * CHUNK)
-            .enumerate()
-            .for_each(|(c, chunk)| {
-                let first = start + (c * CHUNK) as u64;
-                for (k, p) in chunk.chunks_exact_mut(dim).enumerate() {
-                    self.point(first + k as u64, p);
-                }
-            });
+        fill_by_points(self, start, out);
         Ok(())
     }
+}
+
+/// Fills `out` point by point with [`Sequence::point`], in parallel chunks
+/// split by index range. **Precondition:** the window was checked.
+pub fn fill_by_points<S: Sequence + ?Sized>(seq: &S, start: u64, out: &mut [f64]) {
+    let dim = seq.dim();
+    out.par_chunks_mut(dim * CHUNK)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            let first = start + (c * CHUNK) as u64;
+            for (k, p) in chunk.chunks_exact_mut(dim).enumerate() {
+                seq.point(first + k as u64, p);
+            }
+        });
 }
 
 /// Points per parallel work item. Work is split by index range only, so the

@@ -3,7 +3,7 @@
 
 use crate::error::Error;
 use crate::points::PointSet;
-use crate::sampler::{check_window, prefix, Sampler, Sequence, CHUNK};
+use crate::sampler::{check_window, fill_by_points, prefix, Sampler, Sequence, CHUNK};
 use crate::scramble::{BinaryScrambler, IndexShuffle};
 use crate::seed::Seed;
 use rayon::prelude::*;
@@ -237,14 +237,7 @@ impl<S: BinaryScrambler> Sequence for DigitalNetB2<S> {
         let dim = self.dim;
         if self.shuffle.is_some() {
             // A shuffled index has no cheap successor: evaluate each point.
-            out.par_chunks_mut(dim * CHUNK)
-                .enumerate()
-                .for_each(|(c, chunk)| {
-                    let first = start + (c * CHUNK) as u64;
-                    for (k, p) in chunk.chunks_exact_mut(dim).enumerate() {
-                        self.point(first + k as u64, p);
-                    }
-                });
+            fill_by_points(self, start, out);
             return Ok(());
         }
         out.par_chunks_mut(dim * CHUNK).enumerate().for_each_init(

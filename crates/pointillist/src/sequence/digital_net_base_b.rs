@@ -3,7 +3,9 @@
 
 use crate::error::Error;
 use crate::points::PointSet;
-use crate::sampler::{check_window, prefix, Sampler, Sequence, CHUNK, ONE_MINUS_EPSILON};
+use crate::sampler::{
+    check_window, fill_by_points, prefix, Sampler, Sequence, CHUNK, ONE_MINUS_EPSILON,
+};
 use crate::scramble::DigitPermuter;
 use rayon::prelude::*;
 
@@ -341,18 +343,13 @@ impl<P: DigitPermuter> Sequence for DigitalNetBaseB<P> {
         check_window(self, start, out.len())?;
         let dim = self.axes.len();
         let radical = P::IDENTITY && self.axes.iter().all(|a| a.matrix.is_none());
+        if !radical {
+            fill_by_points(self, start, out);
+            return Ok(());
+        }
         out.par_chunks_mut(dim * CHUNK)
             .enumerate()
-            .for_each(|(c, chunk)| {
-                let first = start + (c * CHUNK) as u64;
-                if radical {
-                    self.fill_radical_chunk(first, chunk);
-                } else {
-                    for (k, p) in chunk.chunks_exact_mut(dim).enumerate() {
-                        self.point(first + k as u64, p);
-                    }
-                }
-            });
+            .for_each(|(c, chunk)| self.fill_radical_chunk(start + (c * CHUNK) as u64, chunk));
         Ok(())
     }
 }
