@@ -113,17 +113,6 @@ pub enum ScrambleKind {
 }
 
 impl ScrambleKind {
-    /// Every option token.
-    pub const ALL: [&'static str; 7] = [
-        "none",
-        "digital_shift",
-        "lms",
-        "lms_shift",
-        "owen",
-        "owen_tree",
-        "permutation",
-    ];
-
     /// Parses an option token; `allowed` lists what the sampler supports.
     ///
     /// # Errors

@@ -328,16 +328,3 @@ pub fn fibonacci(randomize: &str, seed: u64) -> Result<Box<dyn Sampler>, Error> 
 pub fn rotated<Q: Sequence + 'static>(inner: Q, seed: u64) -> Box<dyn Sequence> {
     Box::new(Rotated::new(inner, Seed(seed)))
 }
-
-/// Boxed sequences are sequences.
-impl Sampler for Box<dyn Sequence> {
-    fn dim(&self) -> usize {
-        (**self).dim()
-    }
-    fn name(&self) -> &'static str {
-        (**self).name()
-    }
-    fn sample(&self, n: usize) -> Result<crate::points::PointSet, Error> {
-        (**self).sample(n)
-    }
-}
