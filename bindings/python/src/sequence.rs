@@ -10,16 +10,33 @@ use pointillist::sequence::select;
 use pointillist::Error;
 use pyo3::prelude::*;
 
-fn fill_window(
-    seq: &dyn Sequence,
+fn count_arg(n: i128) -> Result<usize, Error> {
+    let n = non_negative("n", n)?;
+    usize::try_from(n).map_err(|_| Error::param("n", format!("{n} does not fit in memory")))
+}
+
+/// Builds a sequence and fills points `start..start + n` without the GIL.
+fn sequence_window<'py>(
+    py: Python<'py>,
     start: i128,
     n: i128,
-) -> Result<pointillist::points::PointSet, Error> {
-    let start = non_negative("start", start)?;
-    let n = non_negative("n", n)?;
-    let n =
-        usize::try_from(n).map_err(|_| Error::param("n", format!("{n} does not fit in memory")))?;
-    window(seq, start, n)
+    build: impl Send + FnOnce() -> Result<Box<dyn Sequence>, Error>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || {
+        let start = non_negative("start", start)?;
+        window(&*build()?, start, count_arg(n)?)
+    })?;
+    points_to_numpy(py, p)
+}
+
+/// Builds a whole-set sampler and draws `n` points without the GIL.
+fn whole_set<'py>(
+    py: Python<'py>,
+    n: i128,
+    build: impl Send + FnOnce() -> Result<Box<dyn Sampler>, Error>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = run(py, || build()?.sample(count_arg(n)?))?;
+    points_to_numpy(py, p)
 }
 
 fn vec_arg(z: Option<Vec<i64>>) -> Result<Option<Vec<u64>>, Error> {
@@ -29,13 +46,6 @@ fn vec_arg(z: Option<Vec<i64>>) -> Result<Option<Vec<u64>>, Error> {
             .collect()
     })
     .transpose()
-}
-
-fn whole(s: &dyn Sampler, n: i128) -> Result<pointillist::points::PointSet, Error> {
-    let n = non_negative("n", n)?;
-    let n =
-        usize::try_from(n).map_err(|_| Error::param("n", format!("{n} does not fit in memory")))?;
-    s.sample(n)
 }
 
 /// Points `start..start+n` of Sobol'.
@@ -52,14 +62,9 @@ pub fn sobol<'py>(
     start: i128,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || {
-        fill_window(
-            &*select::sobol(dim_arg(dim)?, scramble, seed, order, shuffle)?,
-            start,
-            n,
-        )
-    })?;
-    points_to_numpy(py, p)
+    sequence_window(py, start, n, || {
+        select::sobol(dim_arg(dim)?, scramble, seed, order, shuffle)
+    })
 }
 
 /// Points `start..start+n` of Niederreiter (base 2).
@@ -75,14 +80,9 @@ pub fn niederreiter<'py>(
     start: i128,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || {
-        fill_window(
-            &*select::niederreiter(dim_arg(dim)?, scramble, seed, order, shuffle)?,
-            start,
-            n,
-        )
-    })?;
-    points_to_numpy(py, p)
+    sequence_window(py, start, n, || {
+        select::niederreiter(dim_arg(dim)?, scramble, seed, order, shuffle)
+    })
 }
 
 /// Points of a base-2 digital net from `(dim, rows, cols)` bit matrices.
@@ -102,16 +102,11 @@ pub fn digital_net_b2<'py>(
     let bits = matrices
         .as_slice()
         .map_err(|_| crate::errors::ParameterError::new_err("matrices must be C-contiguous"))?;
-    let p = run(py, || {
-        fill_window(
-            &*select::digital_net_b2(
-                bits, shape[0], shape[1], shape[2], scramble, seed, order, shuffle,
-            )?,
-            start,
-            n,
+    sequence_window(py, start, n, || {
+        select::digital_net_b2(
+            bits, shape[0], shape[1], shape[2], scramble, seed, order, shuffle,
         )
-    })?;
-    points_to_numpy(py, p)
+    })
 }
 
 /// Points of a prime-base digital net from `(dim, rows, cols)` digit matrices.
@@ -130,22 +125,17 @@ pub fn digital_net<'py>(
     let m = matrices
         .as_slice()
         .map_err(|_| crate::errors::ParameterError::new_err("matrices must be C-contiguous"))?;
-    let p = run(py, || {
-        fill_window(
-            &*select::digital_net(
-                base_arg(base)?,
-                m,
-                shape[0],
-                shape[1],
-                shape[2],
-                scramble,
-                seed,
-            )?,
-            start,
-            n,
+    sequence_window(py, start, n, || {
+        select::digital_net(
+            base_arg(base)?,
+            m,
+            shape[0],
+            shape[1],
+            shape[2],
+            scramble,
+            seed,
         )
-    })?;
-    points_to_numpy(py, p)
+    })
 }
 
 /// Points `start..start+n` of Halton.
@@ -158,10 +148,9 @@ pub fn halton<'py>(
     start: i128,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || {
-        fill_window(&*select::halton(dim_arg(dim)?, scramble, seed)?, start, n)
-    })?;
-    points_to_numpy(py, p)
+    sequence_window(py, start, n, || {
+        select::halton(dim_arg(dim)?, scramble, seed)
+    })
 }
 
 /// Points `start..start+n` of Faure.
@@ -174,10 +163,9 @@ pub fn faure<'py>(
     start: i128,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || {
-        fill_window(&*select::faure(dim_arg(dim)?, scramble, seed)?, start, n)
-    })?;
-    points_to_numpy(py, p)
+    sequence_window(py, start, n, || {
+        select::faure(dim_arg(dim)?, scramble, seed)
+    })
 }
 
 /// Points `start..start+n` of van der Corput in `base`.
@@ -190,14 +178,9 @@ pub fn van_der_corput<'py>(
     start: i128,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || {
-        fill_window(
-            &*select::van_der_corput(base_arg(base)?, scramble, seed)?,
-            start,
-            n,
-        )
-    })?;
-    points_to_numpy(py, p)
+    sequence_window(py, start, n, || {
+        select::van_der_corput(base_arg(base)?, scramble, seed)
+    })
 }
 
 /// The n-point Hammersley set with radical-inverse `bases`.
@@ -209,20 +192,16 @@ pub fn hammersley<'py>(
     seed: u64,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || {
-        whole(
-            &*select::hammersley(
-                &bases
-                    .iter()
-                    .map(|&b| base_arg(b))
-                    .collect::<Result<Vec<_>, _>>()?,
-                scramble,
-                seed,
-            )?,
-            n,
+    whole_set(py, n, || {
+        select::hammersley(
+            &bases
+                .iter()
+                .map(|&b| base_arg(b))
+                .collect::<Result<Vec<_>, _>>()?,
+            scramble,
+            seed,
         )
-    })?;
-    points_to_numpy(py, p)
+    })
 }
 
 /// Points `start..start+n` of a Kronecker sequence (R_d unless `alpha`).
@@ -237,14 +216,9 @@ pub fn kronecker<'py>(
     start: i128,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || {
-        fill_window(
-            &*select::kronecker(dim_arg(dim)?, alpha.as_deref(), randomize, seed)?,
-            start,
-            n,
-        )
-    })?;
-    points_to_numpy(py, p)
+    sequence_window(py, start, n, || {
+        select::kronecker(dim_arg(dim)?, alpha.as_deref(), randomize, seed)
+    })
 }
 
 /// The n-point rank-1 lattice (vector `z` or Korobov `a` in `dim` dimensions).
@@ -259,20 +233,16 @@ pub fn rank1_lattice<'py>(
     seed: u64,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || {
-        whole(
-            &*select::rank1_lattice(
-                vec_arg(z)?,
-                korobov
-                    .map(|a| Ok::<_, Error>((dim_arg(dim)?, non_negative("korobov", a as i128)?)))
-                    .transpose()?,
-                randomize,
-                seed,
-            )?,
-            n,
+    whole_set(py, n, || {
+        select::rank1_lattice(
+            vec_arg(z)?,
+            korobov
+                .map(|a| Ok::<_, Error>((dim_arg(dim)?, non_negative("korobov", a as i128)?)))
+                .transpose()?,
+            randomize,
+            seed,
         )
-    })?;
-    points_to_numpy(py, p)
+    })
 }
 
 /// The n-point 2D Fibonacci lattice.
@@ -283,8 +253,7 @@ pub fn fibonacci<'py>(
     seed: u64,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || whole(&*select::fibonacci(randomize, seed)?, n))?;
-    points_to_numpy(py, p)
+    whole_set(py, n, || select::fibonacci(randomize, seed))
 }
 
 /// n white-noise points.
@@ -295,22 +264,20 @@ pub fn white_noise<'py>(
     seed: u64,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || {
-        whole(
-            &pointillist::pointset::WhiteNoise::new(dim_arg(dim)?, pointillist::seed::Seed(seed))?,
-            n,
-        )
-    })?;
-    points_to_numpy(py, p)
+    whole_set(py, n, || {
+        Ok(Box::new(pointillist::pointset::WhiteNoise::new(
+            dim_arg(dim)?,
+            pointillist::seed::Seed(seed),
+        )?) as Box<dyn Sampler>)
+    })
 }
 
 /// The regular grid of n = k^dim cell centres.
 #[pyfunction]
 pub fn grid<'py>(py: Python<'py>, dim: i64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || {
-        whole(&pointillist::pointset::Grid::new(dim_arg(dim)?)?, n)
-    })?;
-    points_to_numpy(py, p)
+    whole_set(py, n, || {
+        Ok(Box::new(pointillist::pointset::Grid::new(dim_arg(dim)?)?) as Box<dyn Sampler>)
+    })
 }
 
 /// Jittered sampling of n = k^dim points.
@@ -321,13 +288,12 @@ pub fn stratified<'py>(
     seed: u64,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || {
-        whole(
-            &pointillist::pointset::Stratified::new(dim_arg(dim)?, pointillist::seed::Seed(seed))?,
-            n,
-        )
-    })?;
-    points_to_numpy(py, p)
+    whole_set(py, n, || {
+        Ok(Box::new(pointillist::pointset::Stratified::new(
+            dim_arg(dim)?,
+            pointillist::seed::Seed(seed),
+        )?) as Box<dyn Sampler>)
+    })
 }
 
 /// Latin hypercube (N-rooks) sampling.
@@ -339,17 +305,13 @@ pub fn latin_hypercube<'py>(
     centered: bool,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || {
-        whole(
-            &pointillist::pointset::LatinHypercube::new(
-                dim_arg(dim)?,
-                pointillist::seed::Seed(seed),
-                centered,
-            )?,
-            n,
-        )
-    })?;
-    points_to_numpy(py, p)
+    whole_set(py, n, || {
+        Ok(Box::new(pointillist::pointset::LatinHypercube::new(
+            dim_arg(dim)?,
+            pointillist::seed::Seed(seed),
+            centered,
+        )?) as Box<dyn Sampler>)
+    })
 }
 
 /// Generator columns (`dim × 32` uint32 words, column j = image of index
