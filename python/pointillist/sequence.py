@@ -92,7 +92,33 @@ class _BinaryNet(Sequence):
         return self._window(start, 1 << m)
 
 
-class Sobol(_BinaryNet):
+class _DimBinaryNet(_BinaryNet):
+    """A base-2 sequence defined by its dimension (Sobol', Niederreiter)."""
+
+    _fill: Any  # the core function that fills a window
+
+    def __init__(
+        self,
+        dim: int,
+        *,
+        scramble: BinaryScramble = "owen",
+        order: Literal["natural", "gray"] = "natural",
+        shuffle: bool = False,
+        rng: RngLike = None,
+    ) -> None:
+        self.dim = _as_int("dim", dim)
+        self._init_binary(scramble, order, shuffle, rng)
+        self._window(0, 0)  # validate once, in the core
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim, "scramble": self.scramble, "order": self.order, "shuffle": self.shuffle}
+
+    def _window(self, start: int, n: int) -> np.ndarray:
+        return self._fill(self.dim, self.scramble, self.seed or 0, self.order, self.shuffle, start, n)
+
+
+class Sobol(_DimBinaryNet):
     """The Sobol' sequence with Joe–Kuo direction numbers (up to 21,201 dimensions).
 
     Parameters
@@ -135,29 +161,10 @@ class Sobol(_BinaryNet):
 
     name = "sobol"
     max_dim = int(_core.SOBOL_MAX_DIM)
-
-    def __init__(
-        self,
-        dim: int,
-        *,
-        scramble: BinaryScramble = "owen",
-        order: Literal["natural", "gray"] = "natural",
-        shuffle: bool = False,
-        rng: RngLike = None,
-    ) -> None:
-        self.dim = _as_int("dim", dim)
-        self._init_binary(scramble, order, shuffle, rng)
-        self._window(0, 0)  # validate once, in the core
-        self._freeze()
-
-    def _params(self) -> Dict[str, Any]:
-        return {"dim": self.dim, "scramble": self.scramble, "order": self.order, "shuffle": self.shuffle}
-
-    def _window(self, start: int, n: int) -> np.ndarray:
-        return _core.sobol(self.dim, self.scramble, self.seed or 0, self.order, self.shuffle, start, n)
+    _fill = staticmethod(_core.sobol)
 
 
-class Niederreiter(_BinaryNet):
+class Niederreiter(_DimBinaryNet):
     """Niederreiter's base-2 sequence (Bratley–Fox–Niederreiter 1992), up to 50 dimensions.
 
     A (t, s)-sequence with t = Σ (deg p_i − 1) over its irreducible
@@ -171,26 +178,8 @@ class Niederreiter(_BinaryNet):
 
     name = "niederreiter"
     max_dim = int(_core.NIEDERREITER_MAX_DIM)
+    _fill = staticmethod(_core.niederreiter)
 
-    def __init__(
-        self,
-        dim: int,
-        *,
-        scramble: BinaryScramble = "owen",
-        order: Literal["natural", "gray"] = "natural",
-        shuffle: bool = False,
-        rng: RngLike = None,
-    ) -> None:
-        self.dim = _as_int("dim", dim)
-        self._init_binary(scramble, order, shuffle, rng)
-        self._window(0, 0)
-        self._freeze()
-
-    def _params(self) -> Dict[str, Any]:
-        return {"dim": self.dim, "scramble": self.scramble, "order": self.order, "shuffle": self.shuffle}
-
-    def _window(self, start: int, n: int) -> np.ndarray:
-        return _core.niederreiter(self.dim, self.scramble, self.seed or 0, self.order, self.shuffle, start, n)
 
 
 def _matrices(matrices: Any, dtype: Any) -> np.ndarray:
