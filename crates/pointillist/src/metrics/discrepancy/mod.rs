@@ -1,0 +1,11 @@
+//! Discrepancies: L2-type (through reproducing kernels) and the star discrepancy.
+
+pub(crate) mod fast2d;
+#[doc(hidden)]
+pub use fast2d::sort_order as sort_order_pub;
+pub mod l2;
+pub mod star;
+
+pub use l2::{l2_discrepancy, L2Discrepancy, L2Kind, Method};
+
+pub use star::{star_discrepancy, star_exact, star_lower_bound, star_upper_bound, StarDiscrepancy, StarOptions};
