@@ -140,8 +140,10 @@ fn fast2d_equals_direct() {
             for w in [None, Some(&[0.7, 0.2][..])] {
                 let a = l2(&data, 2, kind, w, Method::Fast2d);
                 let b = l2(&data, 2, kind, w, Method::Direct);
-                // Both keep the O(1) sums to ~1e-17; the squares are O(1e-4).
-                assert!((a - b).abs() <= 2e-16, "{kind:?} {w:?}: {a} vs {b}");
+                // Both keep the O(1) sums to ~1e-17 (unit weights); arbitrary
+                // weights round the kernel constants α + γe once (ε of O(1)).
+                let tol = if w.is_some() { 1e-15 } else { 2e-16 };
+                assert!((a - b).abs() <= tol, "{kind:?} {w:?}: {a} vs {b}");
             }
         }
     }

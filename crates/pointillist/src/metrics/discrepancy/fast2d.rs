@@ -65,8 +65,7 @@ pub(crate) fn double_sum(points: PointsView<'_>, p: &Pieces, ax: [Axis; 2], refl
                     if c1[p1][q1] == 0.0 {
                         continue;
                     }
-                    let w = c0[p0][q0] * c1[p1][q1];
-                    sep += (mom[p0][p1] * mom[q0][q1]).mul_f64(w);
+                    sep += (mom[p0][p1] * mom[q0][q1]).mul_f64(c0[p0][q0]).mul_f64(c1[p1][q1]);
                 }
             }
         }
@@ -96,7 +95,7 @@ pub(crate) fn double_sum(points: PointsView<'_>, p: &Pieces, ax: [Axis; 2], refl
             diag + off + off
         },
     );
-    sep + mp.mul_f64(m[0]) + pm.mul_f64(m[1]) + mm.mul_f64(m[0] * m[1])
+    sep + mp.mul_f64(m[0]) + pm.mul_f64(m[1]) + mm.mul_f64(m[0]).mul_f64(m[1])
 }
 
 /// `Σ_i Σ_j min(u_i, u_j) · P(i, j)` with `P(i, j) = a0 + F_i + F_j + S·v_i·v_j`,
