@@ -142,7 +142,8 @@ fn fast2d_equals_direct() {
                 let b = l2(&data, 2, kind, w, Method::Direct);
                 // Both keep the O(1) sums to ~1e-17 (unit weights); arbitrary
                 // weights round the kernel constants α + γe once (ε of O(1)).
-                let tol = if w.is_some() { 1e-15 } else { 2e-16 };
+                // Diaphony's kernel has irrational constants (2π²) and terms up to ~18.
+                let tol = if kind == L2Kind::Diaphony { 1e-14 } else if w.is_some() { 1e-15 } else { 2e-16 };
                 assert!((a - b).abs() <= tol, "{kind:?} {w:?}: {a} vs {b}");
             }
         }
