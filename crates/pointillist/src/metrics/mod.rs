@@ -6,3 +6,4 @@
 
 pub mod accurate;
 pub mod discrepancy;
+pub mod net;

@@ -1,0 +1,250 @@
+//! The t-value (quality parameter) of digital nets.
+//!
+//! A set of `b^m` points in `[0,1)^s` is a (t, m, s)-net in base `b` when
+//! every elementary interval `Π [a_j b^{-d_j}, (a_j+1) b^{-d_j})` with
+//! `Σ d_j = m − t` holds exactly `b^t` points (Niederreiter 1992, Def. 4.1).
+//! For a digital net with generator matrices `C_j` (rows = output digits,
+//! columns = index digits) this holds iff for every composition
+//! `d_1 + … + d_s = m − t` the first `d_j` rows of every `C_j` are linearly
+//! independent over GF(b) (Niederreiter 1992, Thm. 4.28; Dick, Pillichshammer
+//! 2010, Lemma 4.52). The t-value is the smallest such t.
+//!
+//! [`t_value`] decides this from the matrices by a depth-first search over
+//! compositions with incremental Gaussian elimination; [`t_value_points`]
+//! counts the points of every elementary interval on exact integer digits.
+
+use crate::error::Error;
+use crate::points::PointsView;
+use crate::sequence::is_prime;
+
+/// Generator matrices of a digital net: `matrices[j][r][c]` is row `r`
+/// (output digit `r + 1`) and column `c` (index digit `c`) of coordinate `j`.
+pub type Matrices = Vec<Vec<Vec<u32>>>;
+
+fn check(base: u32, matrices: &Matrices, m: usize) -> Result<(), Error> {
+    if base < 2 || !is_prime(base as u64) || base >= 1 << 15 {
+        return Err(Error::param("base", format!("{base} is not a prime below 32768")));
+    }
+    if matrices.is_empty() {
+        return Err(Error::param("matrices", "need at least one coordinate"));
+    }
+    if m == 0 || m > 64 {
+        return Err(Error::param("m", format!("{m} columns is outside 1..=64")));
+    }
+    for (j, mat) in matrices.iter().enumerate() {
+        for row in mat {
+            if row.len() < m {
+                return Err(Error::param(
+                    "matrices",
+                    format!("coordinate {j} has a row of {} columns, fewer than m = {m}", row.len()),
+                ));
+            }
+            if let Some(v) = row.iter().find(|&&v| v >= base) {
+                return Err(Error::param("matrices", format!("entry {v} is not a digit of base {base}")));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Row `r` of matrix `mat` truncated to `m` columns (a zero row past the end).
+fn row(mat: &[Vec<u32>], r: usize, m: usize) -> Vec<u32> {
+    mat.get(r).map(|v| v[..m].to_vec()).unwrap_or_else(|| vec![0; m])
+}
+
+/// An echelon basis over GF(b): rows with distinct pivots.
+#[derive(Clone)]
+struct Basis {
+    base: u32,
+    rows: Vec<(usize, Vec<u32>)>,
+}
+
+impl Basis {
+    /// Inserts `v`; false when it depends on the basis.
+    fn insert(&mut self, mut v: Vec<u32>) -> bool {
+        let b = self.base;
+        for (p, r) in &self.rows {
+            let c = v[*p];
+            if c != 0 {
+                // v -= c · r (r has 1 at its pivot).
+                for (x, &y) in v.iter_mut().zip(r) {
+                    *x = (*x + (b - c) * y % b) % b;
+                }
+            }
+        }
+        let Some(p) = v.iter().position(|&x| x != 0) else { return false };
+        let inv = inverse(v[p], b);
+        for x in v.iter_mut() {
+            *x = *x * inv % b;
+        }
+        // Keep the basis reduced at the new pivot.
+        for (_, r) in self.rows.iter_mut() {
+            let c = r[p];
+            if c != 0 {
+                for (x, &y) in r.iter_mut().zip(&v) {
+                    *x = (*x + (b - c) * y % b) % b;
+                }
+            }
+        }
+        self.rows.push((p, v));
+        true
+    }
+}
+
+fn inverse(a: u32, b: u32) -> u32 {
+    // b is prime: a^(b−2).
+    let (mut r, mut x, mut e) = (1u64, a as u64, b as u64 - 2);
+    while e > 0 {
+        if e & 1 == 1 {
+            r = r * x % b as u64;
+        }
+        x = x * x % b as u64;
+        e >>= 1;
+    }
+    r as u32
+}
+
+/// Whether every composition of `k` rows over coordinates `j..` extends the basis.
+fn all_independent(mats: &Matrices, m: usize, j: usize, k: usize, basis: &Basis) -> bool {
+    if j + 1 == mats.len() {
+        let mut b = basis.clone();
+        return (0..k).all(|r| b.insert(row(&mats[j], r, m)));
+    }
+    let mut b = basis.clone();
+    for d in 0..=k {
+        if d > 0 && !b.insert(row(&mats[j], d - 1, m)) {
+            // Taking d rows here already fails.
+            return false;
+        }
+        if !all_independent(mats, m, j + 1, k - d, &b) {
+            return false;
+        }
+    }
+    true
+}
+
+/// The t-value of the digital net of `b^m` points with these generator
+/// matrices (only the first `m` columns are used).
+///
+/// # Errors
+/// A non-prime base, digits ≥ base, rows shorter than `m`, or no coordinates.
+pub fn t_value(base: u32, matrices: &Matrices, m: usize) -> Result<usize, Error> {
+    check(base, matrices, m)?;
+    let empty = Basis { base, rows: Vec::new() };
+    let mut strength = 0;
+    while strength < m && all_independent(matrices, m, 0, strength + 1, &empty) {
+        strength += 1;
+    }
+    Ok(m - strength)
+}
+
+/// The t-values of every two-dimensional projection: entry `[j][l]` is the
+/// t-value of coordinates (j, l); the diagonal holds the one-dimensional ones.
+///
+/// # Errors
+/// As [`t_value`].
+pub fn t_value_pairs(base: u32, matrices: &Matrices, m: usize) -> Result<Vec<Vec<usize>>, Error> {
+    check(base, matrices, m)?;
+    use rayon::prelude::*;
+    let s = matrices.len();
+    let pairs: Vec<(usize, usize)> = (0..s).flat_map(|j| (j..s).map(move |l| (j, l))).collect();
+    let ts: Vec<usize> = pairs
+        .par_iter()
+        .map(|&(j, l)| {
+            let sub: Matrices = if j == l { vec![matrices[j].clone()] } else { vec![matrices[j].clone(), matrices[l].clone()] };
+            t_value(base, &sub, m).expect("checked above")
+        })
+        .collect();
+    let mut out = vec![vec![0; s]; s];
+    for (&(j, l), &t) in pairs.iter().zip(&ts) {
+        out[j][l] = t;
+        out[l][j] = t;
+    }
+    Ok(out)
+}
+
+/// The first `q` base-`b` digits of `x ∈ [0, 1)` as one integer
+/// `floor(x · b^q)`, computed exactly from the binary representation.
+fn digits(x: f64, bq: u128) -> u128 {
+    if x == 0.0 {
+        return 0;
+    }
+    let bits = x.to_bits();
+    let exp = ((bits >> 52) & 0x7FF) as i64;
+    let (mant, e) = if exp == 0 { (bits & ((1 << 52) - 1), -1074) } else { ((bits & ((1 << 52) - 1)) | (1 << 52), exp - 1075) };
+    // x = mant · 2^e with e < 0 for x < 1.
+    let shift = (-e) as u32;
+    let prod = mant as u128 * bq;
+    if shift >= 128 {
+        0
+    } else {
+        prod >> shift
+    }
+}
+
+/// The t-value of a point set of exactly `b^m` points, by counting every
+/// elementary interval on exact digits (no floating-point boxes).
+/// Cost O(#compositions · n · s).
+///
+/// # Errors
+/// Bad points, points equal to 1, a non-prime base, or `n` not a power of `b`.
+pub fn t_value_points(points: PointsView<'_>, base: u32) -> Result<usize, Error> {
+    points.check_unit_cube("t_value")?;
+    if base < 2 || !is_prime(base as u64) {
+        return Err(Error::param("base", format!("{base} is not a prime")));
+    }
+    if points.data.contains(&1.0) {
+        return Err(Error::param("points", "the t-value needs points in [0, 1); a coordinate is 1.0"));
+    }
+    let (n, s) = (points.n(), points.dim);
+    let mut m = 0usize;
+    let mut p = 1usize;
+    while p < n {
+        p = p.saturating_mul(base as usize);
+        m += 1;
+    }
+    if p != n {
+        return Err(Error::param("points", format!("{n} points is not a power of the base {base}")));
+    }
+    let bm = (base as u128).pow(m as u32);
+    if bm.checked_mul(1 << 53).is_none() {
+        return Err(Error::param("points", format!("b^m = {base}^{m} is too large for exact digits")));
+    }
+    // All m leading digits of every coordinate.
+    let dig: Vec<u128> = points.data.iter().map(|&x| digits(x, bm)).collect();
+    let pow: Vec<u128> = (0..=m).map(|q| (base as u128).pow(q as u32)).collect();
+    let is_net = |k: usize| -> bool {
+        compositions(k, s).iter().all(|comp| {
+            let mut count = vec![0u32; pow[k] as usize];
+            for i in 0..n {
+                let mut idx = 0u128;
+                for (j, &dj) in comp.iter().enumerate() {
+                    idx = idx * pow[dj] + dig[i * s + j] / pow[m - dj];
+                }
+                count[idx as usize] += 1;
+            }
+            let want = (n / pow[k] as usize) as u32;
+            count.iter().all(|&c| c == want)
+        })
+    };
+    let mut strength = 0;
+    while strength < m && is_net(strength + 1) {
+        strength += 1;
+    }
+    Ok(m - strength)
+}
+
+/// Every way to write `k` as an ordered sum of `s` non-negative parts.
+fn compositions(k: usize, s: usize) -> Vec<Vec<usize>> {
+    if s == 1 {
+        return vec![vec![k]];
+    }
+    (0..=k)
+        .flat_map(|d| {
+            compositions(k - d, s - 1).into_iter().map(move |mut rest| {
+                rest.insert(0, d);
+                rest
+            })
+        })
+        .collect()
+}
