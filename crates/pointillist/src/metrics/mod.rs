@@ -7,3 +7,6 @@
 pub mod accurate;
 pub mod discrepancy;
 pub mod net;
+pub mod neighbors;
+pub mod pair_correlation;
+pub mod spectrum;

@@ -1,0 +1,211 @@
+//! Nearest-neighbour distances and the neighbour grid shared with the PCF.
+//!
+//! Distances are Euclidean in the unit cube or on the unit torus
+//! (`toroidal`: each coordinate difference wraps, `min(|Δ|, 1 − |Δ|)`).
+//! In 1–3 dimensions a uniform grid of cells finds neighbours in O(n)
+//! expected time for spread-out points; beyond that the search is a
+//! parallel O(n²·d) scan.
+
+use crate::error::Error;
+use crate::points::PointsView;
+use rayon::prelude::*;
+
+/// Difference of two coordinates, wrapped when `toroidal`.
+#[inline(always)]
+pub(crate) fn delta(a: f64, b: f64, toroidal: bool) -> f64 {
+    let d = (a - b).abs();
+    if toroidal {
+        d.min(1.0 - d)
+    } else {
+        d
+    }
+}
+
+/// Squared distance between two points.
+#[inline(always)]
+pub(crate) fn dist2(p: &[f64], q: &[f64], toroidal: bool) -> f64 {
+    p.iter().zip(q).map(|(&a, &b)| delta(a, b, toroidal).powi(2)).sum()
+}
+
+/// A uniform grid of `g^d` cells over the unit cube (d ≤ 3): points sorted
+/// by cell (counting sort), `start[c]..start[c+1]` indexing cell c.
+pub(crate) struct CellGrid {
+    pub g: usize,
+    pub dim: usize,
+    pub start: Vec<u32>,
+    pub order: Vec<u32>,
+}
+
+impl CellGrid {
+    /// A grid of `g` cells per axis.
+    pub fn new(points: PointsView<'_>, g: usize) -> CellGrid {
+        let dim = points.dim;
+        let cells = g.pow(dim as u32);
+        let cell_of = |p: &[f64]| -> usize {
+            p.iter().fold(0usize, |acc, &x| acc * g + ((x * g as f64) as usize).min(g - 1))
+        };
+        let mut start = vec![0u32; cells + 1];
+        let ids: Vec<usize> = points.data.chunks_exact(dim).map(cell_of).collect();
+        for &c in &ids {
+            start[c + 1] += 1;
+        }
+        for c in 0..cells {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![0u32; ids.len()];
+        for (i, &c) in ids.iter().enumerate() {
+            order[fill[c] as usize] = i as u32;
+            fill[c] += 1;
+        }
+        CellGrid { g, dim, start, order }
+    }
+
+    /// Cell coordinates of cell index `c`.
+    pub fn coords(&self, mut c: usize) -> [usize; 3] {
+        let mut out = [0usize; 3];
+        for k in (0..self.dim).rev() {
+            out[k] = c % self.g;
+            c /= self.g;
+        }
+        out
+    }
+
+    /// The points of the cell at (possibly out-of-range) coordinates, wrapped
+    /// when `toroidal`, or `None` off the cube.
+    pub fn cell(&self, at: &[i64], toroidal: bool) -> Option<&[u32]> {
+        let g = self.g as i64;
+        let mut c = 0usize;
+        for &a in &at[..self.dim] {
+            let a = if toroidal {
+                a.rem_euclid(g)
+            } else if (0..g).contains(&a) {
+                a
+            } else {
+                return None;
+            };
+            c = c * self.g + a as usize;
+        }
+        Some(&self.order[self.start[c] as usize..self.start[c + 1] as usize])
+    }
+}
+
+/// Nearest-neighbour statistics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NearestNeighbors {
+    /// Distance from each point to its nearest other point.
+    pub distances: Vec<f64>,
+    /// The smallest of them: the minimum pairwise distance.
+    pub min: f64,
+    /// Their mean.
+    pub mean: f64,
+    /// Their standard deviation (population).
+    pub std: f64,
+}
+
+/// The nearest-neighbour distance of every point.
+///
+/// # Errors
+/// Bad points or fewer than two points.
+pub fn nearest_neighbors(points: PointsView<'_>, toroidal: bool) -> Result<NearestNeighbors, Error> {
+    points.check_unit_cube("nearest neighbours")?;
+    let (n, dim) = (points.n(), points.dim);
+    if n < 2 {
+        return Err(Error::param("points", "nearest neighbours need at least 2 points"));
+    }
+    let distances: Vec<f64> = if dim <= 3 && n >= 64 {
+        let g = ((n as f64 / 2.0).powf(1.0 / dim as f64) as usize).max(1);
+        let grid = CellGrid::new(points, g);
+        (0..n).into_par_iter().map(|i| nn_grid(points, &grid, i, toroidal)).collect()
+    } else {
+        (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let p = points.point(i);
+                (0..n).filter(|&j| j != i).map(|j| dist2(p, points.point(j), toroidal)).fold(f64::INFINITY, f64::min).sqrt()
+            })
+            .collect()
+    };
+    let min = distances.iter().copied().fold(f64::INFINITY, f64::min);
+    let mean = distances.iter().sum::<f64>() / n as f64;
+    let var = distances.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / n as f64;
+    Ok(NearestNeighbors { distances, min, mean, std: var.sqrt() })
+}
+
+/// Ring-by-ring search of the grid around point `i`.
+fn nn_grid(points: PointsView<'_>, grid: &CellGrid, i: usize, toroidal: bool) -> f64 {
+    let dim = points.dim;
+    let p = points.point(i);
+    let g = grid.g as i64;
+    let h = 1.0 / grid.g as f64;
+    let home: Vec<i64> = p.iter().map(|&x| ((x * grid.g as f64) as i64).min(g - 1)).collect();
+    let mut best = f64::INFINITY;
+    let max_ring = if toroidal { g / 2 + 1 } else { g };
+    for r in 0..=max_ring {
+        // Points outside rings 0..r are at least r·h away.
+        if best.sqrt() <= (r as f64 - 1.0).max(0.0) * h && r > 0 {
+            break;
+        }
+        let mut off = vec![-r; dim];
+        loop {
+            if off.iter().any(|&o| o.abs() == r) {
+                let at: Vec<i64> = home.iter().zip(&off).map(|(&a, &o)| a + o).collect();
+                if let Some(cell) = grid.cell(&at, toroidal) {
+                    for &j in cell {
+                        if j as usize != i {
+                            best = best.min(dist2(p, points.point(j as usize), toroidal));
+                        }
+                    }
+                }
+            }
+            // Next offset in [-r, r]^dim.
+            let mut k = 0;
+            loop {
+                if k == dim {
+                    break;
+                }
+                off[k] += 1;
+                if off[k] <= r {
+                    break;
+                }
+                off[k] = -r;
+                k += 1;
+            }
+            if k == dim {
+                break;
+            }
+        }
+        // On the torus a ring past g/2 revisits cells; the search is complete.
+        if toroidal && 2 * r + 1 >= g {
+            break;
+        }
+    }
+    best.sqrt()
+}
+
+/// Densest known packing density η_d in dimensions 1–8 (Conway, Sloane 1999, Table 1.2).
+const PACKING_DENSITY: [f64; 8] = [
+    1.0,
+    0.906_899_682_117_108_9,  // π/(2√3)
+    0.740_480_489_693_061,    // π/(3√2)
+    0.616_850_275_068_084_9,  // π²/16
+    0.465_257_613_309_258_6,  // π²/(15√2)
+    0.372_947_545_582_064_9,  // π³/(48√3)
+    0.295_297_873_145_712_3,  // π³/105
+    0.253_669_507_901_048,    // π⁴/384
+];
+
+/// The largest radius `r_max` of `n` equal non-overlapping balls at the
+/// densest known packing in the unit volume (Lagae, Dutré 2008 in 2D:
+/// `r_max = sqrt(1 / (2√3 n))`); the relative radius of a point set is
+/// `ρ = (min distance / 2) / r_max`.
+///
+/// # Errors
+/// `dim` outside 1..=8 or `n` = 0.
+pub fn packing_radius(n: usize, dim: usize) -> Result<f64, Error> {
+    if !(1..=8).contains(&dim) || n == 0 {
+        return Err(Error::param("dim", format!("packing radius is tabulated for dim 1..=8 and n >= 1, got dim {dim}, n {n}")));
+    }
+    let unit_ball = std::f64::consts::PI.powf(dim as f64 / 2.0) / libm::tgamma(dim as f64 / 2.0 + 1.0);
+    Ok((PACKING_DENSITY[dim - 1] / (n as f64 * unit_ball)).powf(1.0 / dim as f64))
+}

@@ -1,0 +1,268 @@
+//! The pair correlation function (PCF) by a Gaussian-kernel estimator.
+//!
+//! `ĝ(r) = Σ_{i≠j} w_ij k_σ(r − |x_i − x_j|) / (n(n−1) · S_σ(r))` with the
+//! Gaussian kernel `k_σ` truncated at ±5σ and the kernel-smoothed sphere
+//! area `S_σ(r) = ∫ k_σ(r − s) ω_d s^{d−1} ds` (ω_d the area of the unit
+//! sphere), so that a Poisson process has `E ĝ(r) = 1` at every r, small r
+//! included (the ratio form of Stoyan, Stoyan 1994, §15.3; Öztireli, Gross
+//! 2012 use the same kernel estimator for sampling patterns).
+//! - toroidal (default): distances on the unit torus, `w_ij = 1`; needs
+//!   `r_max + 5σ ≤ 1/2`;
+//! - otherwise: distances in the cube with the translation edge correction
+//!   `w_ij = 1 / Π_k (1 − |Δ_k|)` (Ohser 1983).
+//!
+//! Pairs come from a cell grid of side ≥ `r_max + 5σ` (d ≤ 3), so the cost
+//! is O(n · neighbours · bins in the kernel window); each pair's window is
+//! evaluated with one exponential pair and a multiplicative recurrence.
+
+use super::neighbors::{delta, CellGrid};
+use crate::error::Error;
+use crate::points::PointsView;
+use rayon::prelude::*;
+
+/// Options of [`pair_correlation`]; lengths are in units of the unit cube.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PcfConfig {
+    /// Smallest radius (bin centres start at `r_min + Δ/2`).
+    pub r_min: f64,
+    /// Largest radius.
+    pub r_max: f64,
+    /// Number of radius bins.
+    pub bins: usize,
+    /// Kernel standard deviation σ.
+    pub sigma: f64,
+    /// Distances on the torus (default) or in the cube with edge correction.
+    pub toroidal: bool,
+}
+
+impl PcfConfig {
+    /// The defaults for `n` points in `dim` dimensions, in units of the mean
+    /// spacing `δ = n^{-1/d}`: `r_max = 2.5 δ`, `σ = 0.05 δ`, 100 bins.
+    pub fn for_points(n: usize, dim: usize) -> PcfConfig {
+        let spacing = (n.max(1) as f64).powf(-1.0 / dim.max(1) as f64);
+        PcfConfig { r_min: 0.0, r_max: 2.5 * spacing, bins: 100, sigma: 0.05 * spacing, toroidal: true }
+    }
+}
+
+/// A pair correlation function.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairCorrelation {
+    /// Bin centres.
+    pub radii: Vec<f64>,
+    /// ĝ at each radius (1 for a Poisson process).
+    pub values: Vec<f64>,
+}
+
+fn sphere_area(dim: usize) -> f64 {
+    2.0 * std::f64::consts::PI.powf(dim as f64 / 2.0) / libm::tgamma(dim as f64 / 2.0)
+}
+
+/// Gauss–Legendre nodes and weights on [−1, 1] (32 points, Newton on P_n).
+fn gauss_legendre(m: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut x = vec![0.0; m];
+    let mut w = vec![0.0; m];
+    for i in 0..m {
+        let mut z = (std::f64::consts::PI * (i as f64 + 0.75) / (m as f64 + 0.5)).cos();
+        loop {
+            let (mut p1, mut p2) = (1.0, 0.0);
+            for j in 0..m {
+                let p3 = p2;
+                p2 = p1;
+                p1 = ((2 * j + 1) as f64 * z * p2 - j as f64 * p3) / (j + 1) as f64;
+            }
+            let pp = m as f64 * (z * p1 - p2) / (z * z - 1.0);
+            let z1 = z;
+            z = z1 - p1 / pp;
+            if (z - z1).abs() < 1e-15 {
+                x[i] = z;
+                w[i] = 2.0 / ((1.0 - z * z) * pp * pp);
+                break;
+            }
+        }
+    }
+    (x, w)
+}
+
+/// The PCF of a point set, or the mean over several (`sets`, same `dim`).
+///
+/// # Errors
+/// Bad points, fewer than 2 points in a set, `r_min ≥ r_max`, `σ ≤ 0`,
+/// `bins = 0`, or (toroidal) `r_max + 5σ > 1/2`.
+pub fn pair_correlation(sets: &[PointsView<'_>], cfg: &PcfConfig) -> Result<PairCorrelation, Error> {
+    if sets.is_empty() {
+        return Err(Error::param("points", "need at least one point set"));
+    }
+    for s in sets {
+        s.check_unit_cube("pair correlation")?;
+        if s.n() < 2 {
+            return Err(Error::param("points", "the pair correlation needs at least 2 points per set"));
+        }
+        if s.dim != sets[0].dim {
+            return Err(Error::param("points", format!("sets of dim {} and {} cannot be averaged", sets[0].dim, s.dim)));
+        }
+    }
+    let dim = sets[0].dim;
+    if !(cfg.sigma > 0.0 && cfg.sigma.is_finite()) {
+        return Err(Error::param("sigma", format!("{} is not a positive kernel width", cfg.sigma)));
+    }
+    if !(cfg.r_min >= 0.0 && cfg.r_max > cfg.r_min && cfg.r_max.is_finite()) {
+        return Err(Error::param("r_max", format!("need 0 <= r_min < r_max, got r_min {} and r_max {}", cfg.r_min, cfg.r_max)));
+    }
+    if cfg.bins == 0 || cfg.bins > 1_000_000 {
+        return Err(Error::param("bins", format!("{} is outside 1..=1000000", cfg.bins)));
+    }
+    let reach = cfg.r_max + 5.0 * cfg.sigma;
+    if cfg.toroidal && reach > 0.5 {
+        return Err(Error::param(
+            "r_max",
+            format!("on the torus r_max + 5σ must be <= 0.5, got {reach}; lower r_max or sigma, or use toroidal=False"),
+        ));
+    }
+    let width = (cfg.r_max - cfg.r_min) / cfg.bins as f64;
+    let radii: Vec<f64> = (0..cfg.bins).map(|b| cfg.r_min + (b as f64 + 0.5) * width).collect();
+    let mut sum = vec![0.0; cfg.bins];
+    for s in sets {
+        let hist = pair_histogram(*s, cfg, &radii, width, reach);
+        let n = s.n() as f64;
+        for (a, h) in sum.iter_mut().zip(hist) {
+            // Each unordered pair was added once: ×2 for i≠j ordered pairs.
+            *a += 2.0 * h / (n * (n - 1.0));
+        }
+    }
+    // Kernel-smoothed sphere area, by 32-point Gauss–Legendre over the window.
+    let (gx, gw) = gauss_legendre(32);
+    let omega = sphere_area(dim);
+    let norm = 1.0 / (cfg.sigma * (2.0 * std::f64::consts::PI).sqrt());
+    let values = radii
+        .iter()
+        .zip(&sum)
+        .map(|(&r, &h)| {
+            let lo = (r - 5.0 * cfg.sigma).max(0.0);
+            let hi = r + 5.0 * cfg.sigma;
+            let (c, half) = ((lo + hi) / 2.0, (hi - lo) / 2.0);
+            let area: f64 = gx
+                .iter()
+                .zip(&gw)
+                .map(|(&t, &w)| {
+                    let s = c + half * t;
+                    w * half * norm * (-(r - s).powi(2) / (2.0 * cfg.sigma * cfg.sigma)).exp() * omega * s.powi(dim as i32 - 1)
+                })
+                .sum();
+            h / sets.len() as f64 / area
+        })
+        .collect();
+    Ok(PairCorrelation { radii, values })
+}
+
+/// Σ over unordered pairs within `reach` of w_ij k_σ(r_b − d_ij), per bin.
+fn pair_histogram(points: PointsView<'_>, cfg: &PcfConfig, radii: &[f64], width: f64, reach: f64) -> Vec<f64> {
+    let (n, dim) = (points.n(), points.dim);
+    let bins = radii.len();
+    let sigma = cfg.sigma;
+    let norm = 1.0 / (sigma * (2.0 * std::f64::consts::PI).sqrt());
+    let h = width / sigma;
+    let q = (-h * h).exp();
+    let add_pair = |hist: &mut [f64], p: &[f64], r: &[f64]| {
+        let mut d2 = 0.0;
+        let mut w = 1.0;
+        for (&a, &b) in p.iter().zip(r) {
+            let dk = delta(a, b, cfg.toroidal);
+            d2 += dk * dk;
+            if !cfg.toroidal {
+                w *= 1.0 - dk;
+            }
+        }
+        if d2 > reach * reach {
+            return;
+        }
+        let d = d2.sqrt();
+        let weight = norm / w;
+        // Bins whose centre is within 5σ of d.
+        let lo = (((d - 5.0 * sigma - cfg.r_min) / width - 0.5).ceil().max(0.0)) as usize;
+        let hi = ((((d + 5.0 * sigma - cfg.r_min) / width - 0.5).floor()) as i64).min(bins as i64 - 1);
+        if hi < lo as i64 {
+            return;
+        }
+        let t0 = (radii[lo] - d) / sigma;
+        let mut e = (-0.5 * t0 * t0).exp();
+        let mut ratio = (-(t0 * h + 0.5 * h * h)).exp();
+        for v in &mut hist[lo..=hi as usize] {
+            *v += weight * e;
+            e *= ratio;
+            ratio *= q;
+        }
+    };
+    let use_grid = dim <= 3 && {
+        let g = (1.0 / reach).floor() as usize;
+        g >= 3
+    };
+    if !use_grid {
+        return (0..n)
+            .into_par_iter()
+            .fold(
+                || vec![0.0; bins],
+                |mut hist, i| {
+                    let p = points.point(i);
+                    for j in i + 1..n {
+                        add_pair(&mut hist, p, points.point(j));
+                    }
+                    hist
+                },
+            )
+            .reduce(|| vec![0.0; bins], add_vec);
+    }
+    let g = ((1.0 / reach).floor() as usize).min(((n as f64).powf(1.0 / dim as f64) as usize).max(3)).max(3);
+    let grid = CellGrid::new(points, g);
+    // Half of the 3^d neighbour offsets (lexicographically positive) plus the cell itself.
+    let offsets: Vec<[i64; 3]> = {
+        let mut v = Vec::new();
+        let r = |k: usize| if k < dim { -1..=1 } else { 0..=0 };
+        for a in r(0) {
+            for b in r(1) {
+                for c in r(2) {
+                    let o = [a, b, c];
+                    if o[..dim].iter().find(|&&x| x != 0).is_some_and(|&x| x > 0) {
+                        v.push(o);
+                    }
+                }
+            }
+        }
+        v
+    };
+    let cells = g.pow(dim as u32);
+    (0..cells)
+        .into_par_iter()
+        .fold(
+            || vec![0.0; bins],
+            |mut hist, c| {
+                let here = grid.cell(&grid.coords(c).map(|v| v as i64), false).expect("in range");
+                for (a, &i) in here.iter().enumerate() {
+                    let p = points.point(i as usize);
+                    for &j in &here[a + 1..] {
+                        add_pair(&mut hist, p, points.point(j as usize));
+                    }
+                }
+                let at = grid.coords(c);
+                for o in &offsets {
+                    let nb = [at[0] as i64 + o[0], at[1] as i64 + o[1], at[2] as i64 + o[2]];
+                    if let Some(other) = grid.cell(&nb, cfg.toroidal) {
+                        for &i in here {
+                            let p = points.point(i as usize);
+                            for &j in other {
+                                add_pair(&mut hist, p, points.point(j as usize));
+                            }
+                        }
+                    }
+                }
+                hist
+            },
+        )
+        .reduce(|| vec![0.0; bins], add_vec)
+}
+
+fn add_vec(mut a: Vec<f64>, b: Vec<f64>) -> Vec<f64> {
+    for (x, y) in a.iter_mut().zip(b) {
+        *x += y;
+    }
+    a
+}
