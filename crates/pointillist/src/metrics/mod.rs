@@ -10,3 +10,4 @@ pub mod net;
 pub mod neighbors;
 pub mod pair_correlation;
 pub mod spectrum;
+pub mod integration;

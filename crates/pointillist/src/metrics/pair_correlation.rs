@@ -15,6 +15,7 @@
 //! is O(n · neighbours · bins in the kernel window); each pair's window is
 //! evaluated with one exponential pair and a multiplicative recurrence.
 
+use super::integration::gauss_legendre;
 use super::neighbors::{delta, CellGrid};
 use crate::error::Error;
 use crate::points::PointsView;
@@ -55,32 +56,6 @@ pub struct PairCorrelation {
 
 fn sphere_area(dim: usize) -> f64 {
     2.0 * std::f64::consts::PI.powf(dim as f64 / 2.0) / libm::tgamma(dim as f64 / 2.0)
-}
-
-/// Gauss–Legendre nodes and weights on [−1, 1] (32 points, Newton on P_n).
-fn gauss_legendre(m: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut x = vec![0.0; m];
-    let mut w = vec![0.0; m];
-    for i in 0..m {
-        let mut z = (std::f64::consts::PI * (i as f64 + 0.75) / (m as f64 + 0.5)).cos();
-        loop {
-            let (mut p1, mut p2) = (1.0, 0.0);
-            for j in 0..m {
-                let p3 = p2;
-                p2 = p1;
-                p1 = ((2 * j + 1) as f64 * z * p2 - j as f64 * p3) / (j + 1) as f64;
-            }
-            let pp = m as f64 * (z * p1 - p2) / (z * z - 1.0);
-            let z1 = z;
-            z = z1 - p1 / pp;
-            if (z - z1).abs() < 1e-15 {
-                x[i] = z;
-                w[i] = 2.0 / ((1.0 - z * z) * pp * pp);
-                break;
-            }
-        }
-    }
-    (x, w)
 }
 
 /// The PCF of a point set, or the mean over several (`sets`, same `dim`).
