@@ -3,6 +3,7 @@
 mod arrays;
 mod detach;
 mod errors;
+mod metrics;
 mod sequence;
 mod warp;
 
@@ -58,6 +59,21 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add("VERSION", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(derive_seed, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::l2_discrepancy_py, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::star_discrepancy, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::t_value, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::t_value_pairs, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::t_value_points, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::nearest_neighbors, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::packing_radius, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::pcf_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::pair_correlation, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::power_spectrum, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::radial_profile, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::variance_prediction, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::integrand_families, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics::l2_kinds, m)?)?;
+    m.add_class::<metrics::IntegrandFamily>()?;
     m.add_function(wrap_pyfunction!(primes, m)?)?;
     m.add_function(wrap_pyfunction!(faure_base, m)?)?;
     m.add_function(wrap_pyfunction!(sequence::sobol, m)?)?;

@@ -206,12 +206,24 @@ pub fn t_value_points(points: PointsView<'_>, base: u32) -> Result<usize, Error>
     if p != n {
         return Err(Error::param("points", format!("{n} points is not a power of the base {base}")));
     }
-    let bm = (base as u128).pow(m as u32);
-    if bm.checked_mul(1 << 53).is_none() {
-        return Err(Error::param("points", format!("b^m = {base}^{m} is too large for exact digits")));
-    }
-    // All m leading digits of every coordinate.
-    let dig: Vec<u128> = points.data.iter().map(|&x| digits(x, bm)).collect();
+    // Integer digits. Base 2: floor(x·2^m) from the binary representation,
+    // exact for any double. Other bases: x is first rounded to the nearest
+    // multiple of b^-q, q = ⌊45 / log2 b⌋ (the float error of x·b^q is below
+    // 2^-8, so b-adic points with ≤ q digits, e.g. every base-b construction
+    // here, get their exact digits), then truncated to m digits.
+    let dig: Vec<u128> = if base == 2 {
+        let bm = 1u128 << m;
+        points.data.iter().map(|&x| digits(x, bm)).collect()
+    } else {
+        let q = (45.0 / (base as f64).log2()).floor() as u32;
+        if (m as u32) > q {
+            return Err(Error::param("points", format!("{base}^{m} points need more than the {q} exact digits available")));
+        }
+        let bq = (base as f64).powi(q as i32);
+        let cut = (base as u128).pow(q - m as u32);
+        let top = (base as u128).pow(q) - 1;
+        points.data.iter().map(|&x| ((x * bq).round() as u128).min(top) / cut).collect()
+    };
     let pow: Vec<u128> = (0..=m).map(|q| (base as u128).pow(q as u32)).collect();
     let is_net = |k: usize| -> bool {
         compositions(k, s).iter().all(|comp| {

@@ -133,13 +133,15 @@ fn min_times_sep(order: &[u32], u: &[f64], f: &[f64], v: &[f64], a0: f64, s: f64
 fn min_min_pairs(a: &mut [f64], b: &mut [f64], ta: &mut [f64], tb: &mut [f64], into_tmp: bool) -> Dd {
     let len = a.len();
     if len <= 32 {
-        let mut acc = 0.0;
+        // Rows of ≤ 31 terms are summed plainly (their unbiased roundings
+        // average out over the n/32 leaves); the leaf total is compensated.
+        let mut acc = Dd::ZERO;
         for p in 0..len {
             let mut row = 0.0;
             for q in p + 1..len {
                 row += b[p].min(b[q]);
             }
-            acc += a[p] * row;
+            acc.add_f64(a[p] * row);
         }
         // Insertion sort by b, carrying a.
         for p in 1..len {
@@ -157,7 +159,7 @@ fn min_min_pairs(a: &mut [f64], b: &mut [f64], ta: &mut [f64], tb: &mut [f64], i
             ta.copy_from_slice(a);
             tb.copy_from_slice(b);
         }
-        return Dd::from(acc);
+        return acc;
     }
     let mid = len / 2;
     let (left, right) = {
@@ -180,8 +182,7 @@ fn min_min_pairs(a: &mut [f64], b: &mut [f64], ta: &mut [f64], tb: &mut [f64], i
 
 /// Merges the two `b`-sorted halves `[0, mid)`, `[mid, len)` of `(sa, sb)`
 /// into `(da, db)` and returns the cross sum `Σ_{p∈L, q∈R} a_p·min(b_p, b_q)`.
-/// Sums run plainly over blocks of 32 merged pairs (same-sign terms, unbiased
-/// roundings) and are compensated between blocks.
+/// Every term is added with TwoSum; products are single (unbiased) roundings.
 fn merge_cross(sa: &[f64], sb: &[f64], mid: usize, da: &mut [f64], db: &mut [f64]) -> Dd {
     let (al, ar) = sa.split_at(mid);
     let (bl, br) = sb.split_at(mid);
@@ -190,26 +191,18 @@ fn merge_cross(sa: &[f64], sb: &[f64], mid: usize, da: &mut [f64], db: &mut [f64
     let mut run_b = Dd::ZERO; // Σ b over R pairs already merged (b below the current L pair).
     let mut acc = Dd::ZERO;
     while i < nl && j < nr {
-        let base = run_b.value();
-        let (mut local_acc, mut local_b) = (0.0, 0.0);
-        let mut k = 0;
-        while k < 32 && i < nl && j < nr {
-            // Branch-free: the data decide the side, so a branch mispredicts half the time.
-            let (li, ri) = (bl[i], br[j]);
-            let take_l = li <= ri;
-            let cnt = (nr - j) as f64;
-            let add = al[i] * (li * cnt + (base + local_b));
-            local_acc += if take_l { add } else { 0.0 };
-            local_b += if take_l { 0.0 } else { ri };
-            da[o] = if take_l { al[i] } else { ar[j] };
-            db[o] = if take_l { li } else { ri };
-            i += take_l as usize;
-            j += (!take_l) as usize;
-            o += 1;
-            k += 1;
-        }
-        acc.add_f64(local_acc);
-        run_b.add_f64(local_b);
+        // Branch-free: the data decide the side, so a branch mispredicts half the time.
+        let (li, ri) = (bl[i], br[j]);
+        let take_l = li <= ri;
+        let cnt = (nr - j) as f64;
+        let add = al[i] * (li * cnt + run_b.value());
+        acc.add_f64(if take_l { add } else { 0.0 });
+        run_b.add_f64(if take_l { 0.0 } else { ri });
+        da[o] = if take_l { al[i] } else { ar[j] };
+        db[o] = if take_l { li } else { ri };
+        i += take_l as usize;
+        j += (!take_l) as usize;
+        o += 1;
     }
     while j < nr {
         run_b.add_f64(br[j]);

@@ -340,7 +340,7 @@ pub fn l2_discrepancy(
         a = a * (Dd::from(x.alpha) + a_k.mul_f64(x.gamma));
     }
     // g_k(x) = C_k + γ_k r(x); when every C_k is an exact double the
-    // per-point products are single roundings and only the sum is compensated.
+    // per-point products are single roundings (unbiased) and the sum is compensated.
     let consts: Vec<Dd> = ax.iter().map(|x| g0.mul_f64(x.gamma) + Dd::from(x.alpha)).collect();
     let exact_consts = consts.iter().all(|c| c.lo == 0.0);
     let b: Dd = points
@@ -349,16 +349,13 @@ pub fn l2_discrepancy(
         .map(|chunk| {
             let mut s = Dd::ZERO;
             if exact_consts {
-                for block in chunk.chunks(dim * 32) {
-                    let mut local = 0.0;
-                    for pt in block.chunks_exact(dim) {
-                        let mut prod = 1.0;
-                        for (k, &x) in pt.iter().enumerate() {
-                            prod *= consts[k].hi + ax[k].gamma * (p.r)(x);
-                        }
-                        local += prod;
+                // Every term compensated: B/n carries the O(1) magnitude of D²'s cancellation.
+                for pt in chunk.chunks_exact(dim) {
+                    let mut prod = 1.0;
+                    for (k, &x) in pt.iter().enumerate() {
+                        prod *= consts[k].hi + ax[k].gamma * (p.r)(x);
                     }
-                    s.add_f64(local);
+                    s.add_f64(prod);
                 }
             } else {
                 for pt in chunk.chunks_exact(dim) {
@@ -447,7 +444,8 @@ unsafe fn rows_tile_avx2<K: Fn(f64, f64) -> f64 + Copy, const PLAIN: bool>(
 /// (`PLAIN`: every γ is 1, so the factor is `α + κ`). Products of blocks
 /// of 64 terms build up coordinate by coordinate in buffers (vectorised),
 /// one buffer per row of the tile so each loaded `x_j` serves `R` rows;
-/// blocks are summed plainly (same-sign terms) and compensated.
+/// every term is added with TwoSum (four lanes), so no digit of the O(1)
+/// sums is lost to rounding.
 #[inline(always)]
 fn rows_tile<K: Fn(f64, f64) -> f64 + Copy, const PLAIN: bool>(
     i0: usize,
@@ -495,15 +493,21 @@ fn rows_tile<K: Fn(f64, f64) -> f64 + Copy, const PLAIN: bool>(
                 }
             }
         }
-        let mut s = [0.0f64; 4];
+        // Four-lane compensated sums (TwoSum per term, vectorised).
+        let (mut s, mut e) = ([0.0f64; 4], [0.0f64; 4]);
         for b in buf.iter().take(rows) {
             for c in b[..len].chunks(4) {
-                for (t, &v) in s.iter_mut().zip(c) {
-                    *t += v;
+                for ((t, err), &v) in s.iter_mut().zip(e.iter_mut()).zip(c) {
+                    let (sum, r) = two_sum(*t, v);
+                    *t = sum;
+                    *err += r;
                 }
             }
         }
-        acc.add_f64(2.0 * ((s[0] + s[1]) + (s[2] + s[3])));
+        for (t, err) in s.iter().zip(&e) {
+            acc.add_f64(2.0 * t);
+            acc.add_f64(2.0 * err);
+        }
         j0 += len;
     }
     acc

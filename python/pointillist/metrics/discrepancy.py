@@ -1,0 +1,142 @@
+"""Discrepancies of point sets in the unit cube.
+
+Every function returns the discrepancy itself (the root taken); the
+``*_squared`` variants return the square. The L2-type ones are worst-case
+integration errors of reproducing-kernel spaces (Hickernell 1998); in 2D
+they run in O(n log n), otherwise in O(n²·d) on all cores, always with
+double-double accumulation, so they keep their digits at large n where
+``scipy.stats.qmc.discrepancy`` (which returns CD, WD and MD *squared*)
+loses them.
+
+``weights`` are product weights γ_k, one per coordinate (≥ 0): the result
+is then ``Σ_{u≠∅} γ_u D_u²`` over the projections, rooted.
+
+>>> import numpy as np
+>>> from pointillist.metrics import discrepancy
+>>> x = (np.arange(8)[:, None] + 0.5) / 8          # the centred 1D grid
+>>> float(discrepancy.l2_star_squared(x)) == 1 / (12 * 8**2)
+True
+>>> round(discrepancy.star(x), 12)                  # D* = 1/(2n)
+0.0625
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, Dict, NamedTuple, Optional, Sequence
+
+from pointillist import _core
+from pointillist.metrics._points import as_points
+
+__all__ = [
+    "ALL",
+    "StarBounds",
+    "centered",
+    "centered_squared",
+    "diaphony",
+    "diaphony_squared",
+    "generalized",
+    "generalized_squared",
+    "l2",
+    "l2_star",
+    "l2_star_squared",
+    "mixture",
+    "mixture_squared",
+    "star",
+    "star_bounds",
+    "symmetric",
+    "symmetric_squared",
+    "unanchored",
+    "unanchored_squared",
+    "wrap_around",
+    "wrap_around_squared",
+]
+
+KINDS = tuple(_core.l2_kinds())
+
+
+def l2(x: Any, kind: str, *, weights: Optional[Sequence[float]] = None, method: str = "auto") -> "tuple[float, float]":
+    """``(discrepancy, squared)`` of one of :data:`KINDS`.
+
+    ``method``: ``"auto"`` (O(n log n) in 2D, direct otherwise), ``"direct"``
+    (O(n²·d)) or ``"fast2d"``.
+    """
+    w = None if weights is None else [float(v) for v in weights]
+    return _core.l2_discrepancy(as_points(x), kind, w, method)
+
+
+def _pair(kind: str, doc: str) -> "tuple[Callable[..., float], Callable[..., float]]":
+    def rooted(x: Any, *, weights: Optional[Sequence[float]] = None, method: str = "auto") -> float:
+        return l2(x, kind, weights=weights, method=method)[0]
+
+    def squared(x: Any, *, weights: Optional[Sequence[float]] = None, method: str = "auto") -> float:
+        return l2(x, kind, weights=weights, method=method)[1]
+
+    rooted.__name__, squared.__name__ = kind, f"{kind}_squared"
+    rooted.__qualname__, squared.__qualname__ = rooted.__name__, squared.__name__
+    rooted.__doc__ = f"The {doc} (rooted). Cost O(n log n) in 2D, O(n²·d) otherwise."
+    squared.__doc__ = f"The square of the {doc}."
+    return rooted, squared
+
+
+l2_star, l2_star_squared = _pair("l2_star", "L2-star discrepancy of Warnock (anchored boxes)")
+generalized, generalized_squared = _pair("generalized", "generalised (modified) L2-star discrepancy of Hickernell, all projections")
+centered, centered_squared = _pair("centered", "centred L2 discrepancy of Hickernell")
+wrap_around, wrap_around_squared = _pair("wrap_around", "wrap-around L2 discrepancy of Hickernell")
+mixture, mixture_squared = _pair("mixture", "mixture discrepancy of Zhou, Fang and Ning")
+symmetric, symmetric_squared = _pair("symmetric", "symmetric L2 discrepancy of Hickernell")
+unanchored, unanchored_squared = _pair("unanchored", "unanchored (extreme) L2 discrepancy of Morokoff and Caflisch")
+diaphony, diaphony_squared = _pair("diaphony", "diaphony of Zinterhof, normalised to [0, 1]")
+
+
+class StarBounds(NamedTuple):
+    """Bounds on the star discrepancy; ``lower == upper`` when ``exact``."""
+
+    lower: float
+    upper: float
+    exact: bool
+
+
+def star(x: Any, *, max_work: float = 4e10) -> float:
+    """The exact star discrepancy ``sup_y |#{x_i < y}/n − Π y_k|``.
+
+    Critical-box enumeration (Bundschuh–Zhu): O(n²) in 2D, about
+    O(n^d/(d−1)!) beyond. Sizes past ``max_work`` steps are refused with a
+    pointer to :func:`star_bounds` (the problem is NP-hard in d).
+    """
+    lower, _, _ = _core.star_discrepancy(as_points(x), "exact", max_work)
+    return lower
+
+
+def star_bounds(
+    x: Any,
+    *,
+    iterations: int = 20000,
+    restarts: int = 8,
+    max_cells: int = 1 << 22,
+    seed: int = 0,
+    max_work: float = 4e10,
+    mode: str = "auto",
+) -> StarBounds:
+    """Exact when affordable (``mode="auto"``), otherwise certified bounds.
+
+    The lower bound is the best box found by threshold accepting (Gnewuch,
+    Wahlström, Winzen 2012), cost ``restarts · iterations · n · d``; the upper
+    bound brackets every box by the cells of a dyadic grid of at most
+    ``max_cells`` corners (gap ≤ d/m for m cells per axis).
+    ``mode="bounds"`` skips the exact value.
+    """
+    lo, hi, exact = _core.star_discrepancy(as_points(x), mode, max_work, iterations, restarts, max_cells, seed)
+    return StarBounds(lo, hi, exact)
+
+
+ALL: Dict[str, Callable[..., float]] = {
+    "l2_star": l2_star,
+    "generalized": generalized,
+    "centered": centered,
+    "wrap_around": wrap_around,
+    "mixture": mixture,
+    "symmetric": symmetric,
+    "unanchored": unanchored,
+    "diaphony": diaphony,
+    "star": star,
+}
