@@ -90,3 +90,60 @@ def test_matrices_file(tmp_path):
     r = run("sample", "digital_net_b2", "-n", "16", "--matrices", str(tmp_path / "m.npy"), "--scramble", "none", "-o", str(out))
     assert r.returncode == 0, r.stderr
     np.testing.assert_array_equal(np.load(out), pt.DigitalNetB2(m, scramble="none").sample(16))
+
+
+@pytest.fixture
+def sobol_file(tmp_path):
+    out = tmp_path / "s.npy"
+    np.save(out, pt.Sobol(2, rng=3).sample(1024))
+    return out
+
+
+def test_metric_scalars_match_the_api(sobol_file):
+    from pointillist.metrics import discrepancy, neighbors
+
+    x = np.load(sobol_file)
+    for name, want in [
+        ("discrepancy.l2_star", discrepancy.l2_star(x)),
+        ("centered", discrepancy.centered(x)),
+        ("star", discrepancy.star(x)),
+        ("neighbors.min_distance", neighbors.min_distance(x)),
+    ]:
+        r = run("metric", name, str(sobol_file))
+        assert r.returncode == 0, r.stderr
+        assert float(r.stdout) == want
+    assert run("metric", "t_value", str(sobol_file)).stdout.strip() == "0"
+    # Defaults: toroidal distances unless --no-toroidal.
+    cube = float(run("metric", "min_distance", "--no-toroidal", str(sobol_file)).stdout)
+    assert cube == neighbors.min_distance(x, toroidal=False) >= neighbors.min_distance(x)
+    w = float(run("metric", "centered", "--weights", "1,0", str(sobol_file)).stdout)
+    assert w == pytest.approx(discrepancy.centered(x[:, :1]))
+
+
+def test_metric_tables_and_arrays(sobol_file, tmp_path):
+    r = run("metric", "pcf", str(sobol_file))
+    assert r.returncode == 0 and r.stdout.splitlines()[0] == "r g" and len(r.stdout.splitlines()) == 101
+    r = run("metric", "radial", "--resolution", "64", str(sobol_file))
+    assert r.stdout.splitlines()[0].startswith("radius") and len(r.stdout.splitlines()) == 32
+    out = tmp_path / "p.npy"
+    assert run("metric", "spectrum", "--resolution", "32", "-o", str(out), str(sobol_file)).returncode == 0
+    assert np.load(out).shape == (32, 32)
+    assert run("metric", "spectrum", str(sobol_file)).returncode == 1
+
+
+def test_metric_errors_are_one_line(sobol_file, tmp_path):
+    r = run("metric", "nope", str(sobol_file))
+    assert r.returncode == 1 and r.stderr.count("\n") == 1 and "l2_star" in r.stderr
+    bad = tmp_path / "bad.npy"
+    np.save(bad, np.array([[0.5, 1.5]]))
+    r = run("metric", "l2_star", str(bad))
+    assert r.returncode == 1 and "unit cube" in r.stderr
+    assert run("metric").returncode == 2
+    assert "discrepancy.star" in run("metric", "--help").stdout
+
+
+def test_study_and_report_help():
+    r = run("study", "convergence", "--samplers", "white_noise", "--family", "gaussian", "--max-log2", "8", "--replicates", "4")
+    assert r.returncode == 0 and "white_noise" in r.stdout
+    r = run("report", "--help")
+    assert r.returncode == 0 and "--quick" in r.stdout and "report.html" in r.stdout

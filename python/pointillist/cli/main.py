@@ -1,4 +1,4 @@
-"""``pointillist``: sample point sets from the command line.
+"""``pointillist``: sample, measure and compare point sets from the command line.
 
 A thin layer over the public API: every subcommand builds a sampler from
 the registry and calls it, so this file doubles as example code.
@@ -125,6 +125,134 @@ def _cmd_sample(args: argparse.Namespace) -> int:
     return 0
 
 
+def _metric_names() -> List[str]:
+    from pointillist.metrics import discrepancy
+
+    return [f"discrepancy.{k}" for k in discrepancy.ALL] + [
+        "discrepancy.star_bounds",
+        "net.t_value",
+        "neighbors.min_distance",
+        "neighbors.relative_radius",
+        "neighbors.nearest_neighbors",
+        "spectrum.power_spectrum",
+        "spectrum.radial_profile",
+        "pair_correlation.pair_correlation",
+    ]
+
+
+_ALIASES = {"pcf": "pair_correlation.pair_correlation", "spectrum": "spectrum.power_spectrum", "radial": "spectrum.radial_profile"}
+
+
+def _resolve_metric(name: str) -> str:
+    names = _metric_names()
+    name = _ALIASES.get(name, name)
+    if name in names:
+        return name
+    matches = [n for n in names if n.split(".", 1)[1] == name]
+    if len(matches) == 1:
+        return matches[0]
+    raise ParameterError(f"invalid metric: {name!r} is not one of {', '.join(names)}")
+
+
+def _cmd_metric(args: argparse.Namespace) -> int:
+    from pointillist.metrics import discrepancy, neighbors, net, pair_correlation, spectrum
+
+    name = _resolve_metric(args.name)
+    sets = io.read(args.file)
+    family, fn = name.split(".", 1)
+    if family == "discrepancy" and fn in discrepancy.ALL:
+        kwargs: Dict[str, Any] = {}
+        if fn != "star":
+            kwargs = {"weights": args.weights, "method": args.method}
+        for x in sets:
+            print(repr(float(discrepancy.ALL[fn](x, **kwargs))))
+        return 0
+    if fn == "star_bounds":
+        for x in sets:
+            b = discrepancy.star_bounds(x, seed=args.seed or 0)
+            print(f"{b.lower!r} {b.upper!r} {'exact' if b.exact else 'bounds'}")
+        return 0
+    if fn == "t_value":
+        for x in sets:
+            print(net.t_value_points(x, base=args.base))
+        return 0
+    if fn in ("min_distance", "relative_radius"):
+        f = getattr(neighbors, fn)
+        for x in sets:
+            print(repr(float(f(x, toroidal=args.toroidal))))
+        return 0
+    if fn == "nearest_neighbors":
+        print("min mean std")
+        for x in sets:
+            r = neighbors.nearest_neighbors(x, toroidal=args.toroidal)
+            print(f"{r.min!r} {r.mean!r} {r.std!r}")
+        return 0
+    if family == "spectrum":
+        spec = spectrum.power_spectrum(sets, resolution=args.resolution, tolerance=args.tolerance)
+        if fn == "power_spectrum":
+            if not args.output:
+                raise ParameterError("invalid output: spectrum.power_spectrum writes an array; give -o FILE.npy")
+            np.save(args.output, spec.power)
+            print(f"pointillist: {spec.power.shape} periodogram of {len(sets)} set(s) -> {args.output}", file=sys.stderr)
+            return 0
+        prof = spectrum.radial_profile(spec)
+        table = np.column_stack([prof.radii, prof.mean, prof.anisotropy, prof.counts])
+        _emit(args.output, table, "radius mean anisotropy_db count")
+        return 0
+    g = pair_correlation.pair_correlation(
+        sets, r_max=args.r_max, bins=args.bins, sigma=args.sigma, toroidal=args.toroidal
+    )
+    _emit(args.output, np.column_stack([g.radii, g.values]), "r g")
+    return 0
+
+
+def _emit(path: Optional[str], table: np.ndarray, header: str) -> None:
+    if path:
+        if path.endswith(".npy"):
+            np.save(path, table)
+        else:
+            np.savetxt(path, table, header=header, comments="")
+        print(f"pointillist: {table.shape[0]} rows -> {path}", file=sys.stderr)
+    else:
+        print(header)
+        for row in table:
+            print(" ".join(repr(float(v)) for v in row))
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from pointillist import report
+
+    cfg = report.ReportConfig.quick(args.seed) if args.quick else report.ReportConfig(seed=args.seed)
+    if args.n is not None:
+        if args.n < 16:
+            raise ParameterError(f"invalid n: {args.n}; the report needs n >= 16")
+        cfg = report.ReportConfig(**{**cfg.__dict__, "n": args.n})
+    out = report.build(args.output, config=cfg, progress=not args.no_progress)
+    total = sum(out["timings"].values())
+    print(f"pointillist: report -> {args.output} ({total:.1f} s)", file=sys.stderr)
+    return 0
+
+
+def _cmd_study(args: argparse.Namespace) -> int:
+    from pointillist.studies import convergence
+
+    samplers = {}
+    for name in args.samplers:
+        if name not in ALL_SAMPLERS:
+            raise ParameterError(f"invalid sampler: {name!r} is not one of {', '.join(sorted(ALL_SAMPLERS))}")
+        cls = ALL_SAMPLERS[name]
+        kwargs: Dict[str, Any] = {"rng": args.seed}
+        samplers[name] = cls(args.dim, **kwargs)
+    ns = [2**k for k in range(args.min_log2, args.max_log2 + 1)]
+    st = convergence(samplers, families=args.family, ns=ns, replicates=args.replicates,
+                     integrands=args.integrands, seed=args.seed)
+    if args.output:
+        st.to_csv(args.output)
+        print(f"pointillist: {len(st.rows)} rows -> {args.output}", file=sys.stderr)
+    print(st.table())
+    return 0
+
+
 def _ints(text: str) -> List[int]:
     return [int(t) for t in text.split(",") if t]
 
@@ -137,8 +265,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="pointillist",
         description="Point sampling for Monte Carlo and quasi-Monte Carlo integration.",
-        epilog="Examples:\n  pointillist list\n  pointillist sample sobol -n 1024 --dim 2 --scramble owen --seed 7 -o pts.npy\n"
-        "  pointillist sample halton -n 100 --dim 3 --sets 8 -o sets.dat",
+        epilog="Examples:\n  pointillist report -o report.html\n  pointillist list\n"
+        "  pointillist sample sobol -n 1024 --dim 2 --scramble owen --seed 7 -o pts.npy\n"
+        "  pointillist metric discrepancy.l2_star pts.npy\n"
+        "  pointillist sample halton -n 100 --dim 3 --sets 8 -o sets.dat\n"
+        "  pointillist study convergence --samplers white_noise sobol --family gaussian",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", required=True)
@@ -168,6 +299,61 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--matrices", default=None, help="generator matrices file (.npy of shape (dim, rows, cols), or .dat)")
     p.add_argument("-o", "--output", required=True, help="output file; the extension picks the format")
     p.set_defaults(func=_cmd_sample)
+
+    p = sub.add_parser(
+        "metric",
+        help="measure a point file",
+        description="Compute a metric of the point set(s) in FILE; scalar metrics print one line per set, "
+        "spectra and PCFs average the sets.",
+        epilog="Metrics: " + ", ".join(_metric_names()) + ".\nThe family prefix may be dropped (l2_star, pcf names too).",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("name", metavar="NAME", help="metric, e.g. discrepancy.l2_star or star")
+    p.add_argument("file", metavar="FILE", help="points (.npy, .csv, .txt or UTK .dat)")
+    p.add_argument("--weights", type=_floats, default=None, help="product weights γ_k, comma-separated (L2 kinds)")
+    p.add_argument("--method", choices=["auto", "direct", "fast2d"], default="auto", help="L2 algorithm (default auto)")
+    p.add_argument("--toroidal", action=argparse.BooleanOptionalAction, default=True,
+                   help="distances on the torus (default) or in the cube")
+    p.add_argument("--base", type=int, default=2, help="base of the t-value (default 2)")
+    p.add_argument("--resolution", type=int, default=256, help="spectrum frequencies per axis (default 256)")
+    p.add_argument("--tolerance", type=float, default=1e-10, help="spectrum NUFFT accuracy (default 1e-10)")
+    p.add_argument("--r-max", type=float, default=None, help="PCF largest radius (default 2.5 n^(-1/d))")
+    p.add_argument("--bins", type=int, default=None, help="PCF bins (default 100)")
+    p.add_argument("--sigma", type=float, default=None, help="PCF kernel width (default 0.05 n^(-1/d))")
+    p.add_argument("--seed", type=int, default=None, help="seed of randomised bounds (star_bounds)")
+    p.add_argument("-o", "--output", default=None, help="write array results here (.npy or text)")
+    p.set_defaults(func=_cmd_metric)
+
+    p = sub.add_parser(
+        "report",
+        help="write the HTML comparison report (the main job)",
+        description="Compare the default samplers (white noise, jittered, Latin hypercube, Halton and Sobol' "
+        "with Owen scrambling, Kronecker) on one HTML page: points, spectra, PCFs, discrepancies, convergence.",
+    )
+    p.add_argument("-o", "--output", default="report.html", help="HTML file (default report.html)")
+    p.add_argument("--quick", action="store_true", help="small sizes for a smoke run (seconds)")
+    p.add_argument("-n", type=int, default=None, help="points per set for plots and tables (default 1024)")
+    p.add_argument("--seed", type=int, default=0, help="seed of every randomisation (default 0)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_report)
+
+    p = sub.add_parser(
+        "study",
+        help="integration-error convergence study",
+        description="MSE of the integration error on n = 2^k for registry samplers (default randomisation), "
+        "with fitted log-log slopes.",
+    )
+    p.add_argument("kind", choices=["convergence"], help="study kind")
+    p.add_argument("--samplers", nargs="+", default=["white_noise", "stratified", "sobol"], help="registry names")
+    p.add_argument("--family", nargs="+", default=["gaussian", "heaviside"], help="integrand families")
+    p.add_argument("--dim", type=int, default=2, help="dimension (default 2)")
+    p.add_argument("--min-log2", type=int, default=4, help="smallest n = 2^k (default 4)")
+    p.add_argument("--max-log2", type=int, default=14, help="largest n = 2^k (default 14)")
+    p.add_argument("--replicates", type=int, default=32, help="randomised replicates (default 32)")
+    p.add_argument("--integrands", type=int, default=16, help="integrands per family (default 16)")
+    p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    p.add_argument("-o", "--output", default=None, help="CSV of the tidy table")
+    p.set_defaults(func=_cmd_study)
     return parser
 
 
