@@ -14,6 +14,7 @@ test-slow:
 
 bench:
 	python benchmarks/bench_vs_scipy.py
+	python benchmarks/bench_metrics.py --curves
 
 lint:
 	cargo fmt --check

@@ -1,0 +1,123 @@
+"""Metrics: pointillist vs scipy.stats.qmc.discrepancy side by side, and time-vs-n curves.
+
+Run: python benchmarks/bench_metrics.py [--curves] [--plot curves.png]
+Prints best-of-k wall times and the ratio scipy / pointillist (scipy with
+workers=2). Targets (issue 3, 2 cores): 65,536 2D points L2-star ≥ 1000×,
+centred / wrap-around / mixture ≥ 300×; d = 10, n = 16,384 ≥ 5×; PCF of 4,096
+points ≤ 20 ms and of 10^6 ≤ 1 s; spectrum of 4,096 points on 256×256 at
+1e-10 ≤ 50 ms.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+import warnings
+
+import numpy as np
+
+import pointillist as pt
+from pointillist.metrics import discrepancy, neighbors, net, pair_correlation, spectrum
+
+
+def best(f, repeat=5):
+    f()  # warm-up
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def row(label, ours, theirs=None, target=None):
+    line = f"{label:<52} pointillist {ours * 1e3:9.2f} ms"
+    if theirs is not None:
+        line += f"   scipy {theirs * 1e3:9.1f} ms   ratio {theirs / ours:7.1f}x"
+    if target:
+        line += f"   (target {target})"
+    print(line, flush=True)
+
+
+def versus_scipy() -> None:
+    from scipy.stats import qmc
+
+    x = np.random.default_rng(0).random((65536, 2))
+    for ours, method, target in (
+        (discrepancy.l2_star, "L2-star", ">= 1000x"),
+        (discrepancy.centered_squared, "CD", ">= 300x"),
+        (discrepancy.wrap_around_squared, "WD", ">= 300x"),
+        (discrepancy.mixture_squared, "MD", ">= 300x"),
+    ):
+        theirs = best(lambda: qmc.discrepancy(x, method=method, workers=2), repeat=1)
+        row(f"{method} 65,536 x 2", best(lambda: ours(x)), theirs, target)
+    x = np.random.default_rng(0).random((16384, 10))
+    for ours, method in ((discrepancy.l2_star, "L2-star"), (discrepancy.centered_squared, "CD"),
+                         (discrepancy.wrap_around_squared, "WD"), (discrepancy.mixture_squared, "MD")):
+        theirs = best(lambda: qmc.discrepancy(x, method=method, workers=2), repeat=1)
+        row(f"{method} 16,384 x 10", best(lambda: ours(x), repeat=2), theirs, ">= 5x")
+
+
+def absolute() -> None:
+    x4 = pt.WhiteNoise(2, rng=1).sample(4096)
+    x6 = pt.WhiteNoise(2, rng=1).sample(10**6)
+    row("PCF 4,096 x 2 (100 bins, toroidal)", best(lambda: pair_correlation.pair_correlation(x4)), target="<= 20 ms")
+    row("PCF 10^6 x 2 (100 bins, toroidal)", best(lambda: pair_correlation.pair_correlation(x6), repeat=2), target="<= 1 s")
+    row("spectrum 4,096 x 2, 256x256, tol 1e-10", best(lambda: spectrum.power_spectrum(x4, resolution=256)), target="<= 50 ms")
+    row("star discrepancy exact 4,096 x 2", best(lambda: discrepancy.star(x4), repeat=2))
+    row("nearest neighbours 10^6 x 2", best(lambda: neighbors.nearest_neighbors(x6), repeat=2))
+    s = pt.Sobol(2, rng=1).sample(2**16)
+    row("t-value by counting 2^16 x 2", best(lambda: net.t_value_points(s), repeat=2))
+
+
+def curves(plot: str | None) -> None:
+    ns = [2**k for k in range(10, 18)]
+    metrics = {
+        "l2_star (2D)": lambda x: discrepancy.l2_star(x),
+        "centered (2D)": lambda x: discrepancy.centered(x),
+        "star exact (2D)": lambda x: discrepancy.star(x) if len(x) <= 2**15 else None,
+        "pcf": lambda x: pair_correlation.pair_correlation(x),
+        "spectrum 256^2": lambda x: spectrum.power_spectrum(x, resolution=256),
+        "nearest neighbours": lambda x: neighbors.nearest_neighbors(x),
+    }
+    table = {name: [] for name in metrics}
+    print("\ntime vs n (ms):", "".join(f"{n:>10}" for n in ns))
+    for name, f in metrics.items():
+        for n in ns:
+            x = pt.WhiteNoise(2, rng=1).sample(n)
+            if f(x) is None:
+                table[name].append(np.nan)
+                continue
+            table[name].append(best(lambda: f(x), repeat=2) * 1e3)
+        print(f"{name:<24}" + "".join(f"{v:10.2f}" for v in table[name]), flush=True)
+    if plot:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(6, 4))
+        ax = fig.subplots()
+        for name, ts in table.items():
+            ax.loglog(ns, ts, "o-", ms=3, label=name)
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("n")
+        ax.set_ylabel("ms")
+        ax.legend(fontsize=7)
+        fig.savefig(plot, dpi=110, bbox_inches="tight")
+        print(f"-> {plot}")
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--curves", action="store_true", help="also print time-vs-n curves")
+    p.add_argument("--plot", default=None, help="write the curves to this PNG")
+    args = p.parse_args()
+    warnings.simplefilter("ignore")
+    print(f"cores: {os.cpu_count()}  RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'all')}")
+    versus_scipy()
+    absolute()
+    if args.curves or args.plot:
+        curves(args.plot)
+
+
+if __name__ == "__main__":
+    main()
