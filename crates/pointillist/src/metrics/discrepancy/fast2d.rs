@@ -228,7 +228,7 @@ fn merge_cross(sa: &[f64], sb: &[f64], mid: usize, da: &mut [f64], db: &mut [f64
 /// scatter, then each bucket sorted on its own (insertion sort when small,
 /// pattern-defeating quicksort when large). O(n) for spread-out points,
 /// O(n log n) in the worst case (every point in one bucket).
-pub fn sort_order(x: &[f64]) -> Vec<u32> {
+pub(crate) fn sort_order(x: &[f64]) -> Vec<u32> {
     let n = x.len();
     let nb = n.max(1);
     let bucket = |v: f64| ((v * nb as f64) as usize).min(nb - 1);

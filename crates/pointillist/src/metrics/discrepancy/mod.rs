@@ -1,8 +1,6 @@
 //! Discrepancies: L2-type (through reproducing kernels) and the star discrepancy.
 
 pub(crate) mod fast2d;
-#[doc(hidden)]
-pub use fast2d::sort_order as sort_order_pub;
 pub mod l2;
 pub mod star;
 
