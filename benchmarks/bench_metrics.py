@@ -12,23 +12,15 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 import warnings
 
 import numpy as np
 
 import pointillist as pt
+from _timing import best
 from pointillist.metrics import discrepancy, neighbors, net, pair_correlation, spectrum
 
 
-def best(f, repeat=5):
-    f()  # warm-up
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def row(label, ours, theirs=None, target=None):

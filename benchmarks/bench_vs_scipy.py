@@ -9,23 +9,15 @@ Targets (issue 2, 2 cores): Sobol' 2^20×2 unscrambled ≥ 3× scipy; Owen-scram
 from __future__ import annotations
 
 import os
-import time
 import warnings
 
 import numpy as np
 from scipy.stats import qmc
 
 import pointillist as pt
+from _timing import best
 
 
-def best(f, repeat=7):
-    f()  # warm-up
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def row(label, ours, theirs=None, coords=None):

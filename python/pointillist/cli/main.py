@@ -305,7 +305,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="measure a point file",
         description="Compute a metric of the point set(s) in FILE; scalar metrics print one line per set, "
         "spectra and PCFs average the sets.",
-        epilog="Metrics: " + ", ".join(_metric_names()) + ".\nThe family prefix may be dropped (l2_star, pcf names too).",
+        epilog="Metrics: " + ", ".join(_metric_names()) + ".\nThe family prefix may be dropped (l2_star); aliases: pcf, spectrum, radial.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("name", metavar="NAME", help="metric, e.g. discrepancy.l2_star or star")
