@@ -259,3 +259,31 @@ def test_sizes_past_the_limits_are_refused() -> None:
         spectrum.power_spectrum(np.random.default_rng(0).random((10, 4)))
     with pytest.raises(ParameterError, match="weights"):
         discrepancy.centered(x, weights=[1.0])
+
+
+def test_ctrl_c_stops_a_long_metric() -> None:
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    code = (
+        "import numpy as np, time\n"
+        "from pointillist.metrics import discrepancy\n"
+        "x = np.random.default_rng(0).random((120000, 8))\n"
+        "print('ready', flush=True)\n"
+        "t = time.perf_counter()\n"
+        "try:\n"
+        "    discrepancy.l2_star(x)\n"
+        "    print('finished')\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', round(time.perf_counter() - t, 2))\n"
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert p.stdout is not None
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(0.5)
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=30)
+    assert out.startswith("interrupted"), out
+    assert float(out.split()[1]) < 5.0

@@ -12,3 +12,45 @@ where
 {
     py.detach(f).map_err(|e| PyErr::from(CoreError(e)))
 }
+
+/// Runs `f` on a worker thread without the GIL, checking for Ctrl-C every
+/// 100 ms; on a signal the core is asked to stop (its [`Cancel`] is set),
+/// the worker is joined and the signal's exception is raised.
+///
+/// [`Cancel`]: pointillist::cancel::Cancel
+pub fn run_cancellable<T, F>(py: Python<'_>, f: F) -> PyResult<T>
+where
+    T: Send,
+    F: Send + FnOnce(pointillist::cancel::Cancel<'_>) -> Result<T, pointillist::Error>,
+{
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::mpsc::{channel, RecvTimeoutError};
+    use std::time::Duration;
+    let flag = AtomicBool::new(false);
+    std::thread::scope(|s| {
+        let (tx, rx) = channel();
+        let flag_ref = &flag;
+        s.spawn(move || {
+            let r = f(pointillist::cancel::Cancel::new(flag_ref));
+            let _ = tx.send(r);
+        });
+        let mut rx = rx;
+        loop {
+            let (got, back) = py.detach(move || (rx.recv_timeout(Duration::from_millis(100)), rx));
+            rx = back;
+            match got {
+                Ok(r) => return r.map_err(|e| PyErr::from(CoreError(e))),
+                Err(RecvTimeoutError::Timeout) => {
+                    if let Err(e) = py.check_signals() {
+                        flag.store(true, Ordering::Relaxed);
+                        let _ = py.detach(move || rx.recv());
+                        return Err(e);
+                    }
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    return Err(pyo3::exceptions::PyRuntimeError::new_err("internal error: the worker stopped without a result"))
+                }
+            }
+        }
+    })
+}

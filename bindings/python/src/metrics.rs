@@ -2,10 +2,10 @@
 //! without the GIL, return plain numbers or arrays moved into NumPy.
 
 use crate::arrays::borrow;
-use crate::detach::run;
+use crate::detach::{run, run_cancellable};
 use crate::errors::py_err;
 use numpy::PyReadonlyArray2;
-use pointillist::metrics::discrepancy::{l2_discrepancy, L2Kind, Method};
+use pointillist::metrics::discrepancy::{L2Kind, Method};
 use pointillist::points::PointsView;
 use pointillist::Error;
 use pyo3::prelude::*;
@@ -39,7 +39,9 @@ pub fn l2_discrepancy_py(
         }
     };
     let v = view(&points, kind.name())?;
-    let r = run(py, || l2_discrepancy(v, kind, weights.as_deref(), method))?;
+    let r = run_cancellable(py, |c| {
+        pointillist::metrics::discrepancy::l2::l2_discrepancy_with(v, kind, weights.as_deref(), method, c)
+    })?;
     Ok((r.value, r.squared))
 }
 
@@ -64,11 +66,13 @@ pub fn star_discrepancy(
     use pointillist::metrics::discrepancy::star::*;
     let v = view(&points, "star discrepancy")?;
     let opts = StarOptions { max_exact_work, iterations, restarts, max_cells, seed: pointillist::seed::Seed(seed) };
-    let r = run(py, || match mode {
-        "auto" => star_discrepancy(v, &opts),
-        "exact" => star_exact(v, max_exact_work).map(|x| StarDiscrepancy { lower: x, upper: x, exact: true }),
-        "bounds" => {
-            let lower = star_lower_bound(v, &opts)?;
+    let r = run_cancellable(py, |c| match mode {
+        "auto" if exact_work(v.n(), v.dim) <= max_exact_work => {
+            star_exact_with(v, max_exact_work, c).map(|x| StarDiscrepancy { lower: x, upper: x, exact: true })
+        }
+        "exact" => star_exact_with(v, max_exact_work, c).map(|x| StarDiscrepancy { lower: x, upper: x, exact: true }),
+        "bounds" | "auto" => {
+            let lower = star_lower_bound_with(v, &opts, c)?;
             let upper = star_upper_bound(v, max_cells)?;
             Ok(StarDiscrepancy { lower, upper: upper.max(lower), exact: false })
         }

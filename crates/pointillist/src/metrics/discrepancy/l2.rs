@@ -30,6 +30,7 @@
 //! `D² ≈ 10⁻¹⁰` while the sums are O(1) (PITFALLS: catastrophic cancellation).
 
 use super::fast2d;
+use crate::cancel::Cancel;
 use crate::error::Error;
 use crate::metrics::accurate::{two_sum, Dd};
 use crate::points::PointsView;
@@ -298,6 +299,20 @@ pub fn l2_discrepancy(
     weights: Option<&[f64]>,
     method: Method,
 ) -> Result<L2Discrepancy, Error> {
+    l2_discrepancy_with(points, kind, weights, method, Cancel::NEVER)
+}
+
+/// [`l2_discrepancy`] that stops early when `cancel` is set.
+///
+/// # Errors
+/// As [`l2_discrepancy`], and [`Error::Cancelled`].
+pub fn l2_discrepancy_with(
+    points: PointsView<'_>,
+    kind: L2Kind,
+    weights: Option<&[f64]>,
+    method: Method,
+    cancel: Cancel<'_>,
+) -> Result<L2Discrepancy, Error> {
     let metric = kind.name();
     points.check_unit_cube(metric)?;
     let (n, dim) = (points.n(), points.dim);
@@ -330,8 +345,9 @@ pub fn l2_discrepancy(
             _ => fast2d::double_sum(points, &p, [ax[0], ax[1]], false),
         }
     } else {
-        direct_double_sum(points, kind, &ax)
+        direct_double_sum(points, kind, &ax, cancel)
     };
+    cancel.check()?;
     // A = Π (α + γ A_κ), B = Σ_i Π (α + γ G(x_ik)), all in double-double.
     let a_k = Dd::ratio(p.a.0, p.a.1);
     let g0 = Dd::ratio(p.g0.0, p.g0.1);
@@ -386,7 +402,7 @@ pub fn l2_discrepancy(
 /// `Σ_i Σ_j Π_k (α + γ_k κ(x_ik, x_jk))` by the direct O(n²·d) sum:
 /// rows in parallel, the pairs j > i of a row in blocks of 64 (plain sums
 /// of same-sign terms), blocks and rows in double-double.
-fn direct_double_sum(points: PointsView<'_>, kind: L2Kind, ax: &[Axis]) -> Dd {
+fn direct_double_sum(points: PointsView<'_>, kind: L2Kind, ax: &[Axis], cancel: Cancel<'_>) -> Dd {
     let mut cols: Vec<Vec<f64>> = (0..points.dim).map(|k| points.column(k)).collect();
     let plain = ax.iter().all(|a| a.gamma == 1.0);
     if matches!(kind, L2Kind::L2Star | L2Kind::Generalized) {
@@ -395,12 +411,12 @@ fn direct_double_sum(points: PointsView<'_>, kind: L2Kind, ax: &[Axis]) -> Dd {
             c.iter_mut().for_each(|v| *v = 1.0 - *v);
         }
         let kap = |x: f64, y: f64| if x < y { x } else { y };
-        return if plain { direct_with::<_, true>(&cols, kap, ax) } else { direct_with::<_, false>(&cols, kap, ax) };
+        return if plain { direct_with::<_, true>(&cols, kap, ax, cancel) } else { direct_with::<_, false>(&cols, kap, ax, cancel) };
     }
     with_kappa!(kind, |kap| if plain {
-        direct_with::<_, true>(&cols, kap, ax)
+        direct_with::<_, true>(&cols, kap, ax, cancel)
     } else {
-        direct_with::<_, false>(&cols, kap, ax)
+        direct_with::<_, false>(&cols, kap, ax, cancel)
     })
 }
 
@@ -408,6 +424,7 @@ fn direct_with<K: Fn(f64, f64) -> f64 + Copy + Send + Sync, const PLAIN: bool>(
     cols: &[Vec<f64>],
     kap: K,
     ax: &[Axis],
+    cancel: Cancel<'_>,
 ) -> Dd {
     let n = cols[0].len();
     #[cfg(target_arch = "x86_64")]
@@ -416,6 +433,9 @@ fn direct_with<K: Fn(f64, f64) -> f64 + Copy + Send + Sync, const PLAIN: bool>(
         .into_par_iter()
         .with_min_len(4)
         .map(|t| {
+            if cancel.is_set() {
+                return Dd::ZERO;
+            }
             #[cfg(target_arch = "x86_64")]
             if wide {
                 // SAFETY: AVX2 was detected at run time just above.

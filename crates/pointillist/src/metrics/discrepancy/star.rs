@@ -15,6 +15,7 @@
 //!   `D* ≤ max_cells max(vol(b) − A_open(a)/n, A_closed(b)/n − vol(a))`, where
 //!   `[a, b]` is a grid cell; tight to within `vol(b) − vol(a) ≤ d/m`.
 
+use crate::cancel::Cancel;
 use crate::error::Error;
 use crate::points::PointsView;
 use crate::seed::{next_below, next_f64, Seed, Stream};
@@ -91,6 +92,14 @@ pub fn star_discrepancy(points: PointsView<'_>, opts: &StarOptions) -> Result<St
 /// Bad points, or [`exact_work`] over `max_work` (the message gives the
 /// size and points to the bounds).
 pub fn star_exact(points: PointsView<'_>, max_work: f64) -> Result<f64, Error> {
+    star_exact_with(points, max_work, Cancel::NEVER)
+}
+
+/// [`star_exact`] that stops early when `cancel` is set.
+///
+/// # Errors
+/// As [`star_exact`], and [`Error::Cancelled`].
+pub fn star_exact_with(points: PointsView<'_>, max_work: f64, cancel: Cancel<'_>) -> Result<f64, Error> {
     points.check_unit_cube("star discrepancy")?;
     let (n, d) = (points.n(), points.dim);
     let work = exact_work(n, d);
@@ -104,27 +113,33 @@ pub fn star_exact(points: PointsView<'_>, max_work: f64) -> Result<f64, Error> {
     }
     let pts: Vec<&[f64]> = (0..n).map(|i| points.point(i)).collect();
     let nf = n as f64;
-    Ok(match d {
+    let v = match d {
         1 => {
             let mut v: Vec<f64> = pts.iter().map(|p| p[0]).collect();
             v.sort_unstable_by(f64::total_cmp);
             let (up, low) = last_one(&v, 1.0, 1.0, nf);
             up.max(low)
         }
-        _ => rec(&pts, 0, d, 1.0, 1.0, nf, true),
-    })
+        _ => rec(&pts, 0, d, 1.0, 1.0, nf, true, cancel),
+    };
+    cancel.check()?;
+    Ok(v)
 }
 
 /// Recursion over coordinates `c..d` of the subset `pts`, with the box volume
 /// so far `scale_up` (upper: vol − count) and `scale_low` (lower: count − vol).
-fn rec(pts: &[&[f64]], c: usize, d: usize, scale_up: f64, scale_low: f64, nf: f64, top: bool) -> f64 {
+#[allow(clippy::too_many_arguments)]
+fn rec(pts: &[&[f64]], c: usize, d: usize, scale_up: f64, scale_low: f64, nf: f64, top: bool, cancel: Cancel<'_>) -> f64 {
     if d - c == 2 {
-        return last_two(pts, c, scale_up, scale_low, nf, top);
+        return last_two(pts, c, scale_up, scale_low, nf, top, cancel);
     }
     let mut sorted: Vec<&[f64]> = pts.to_vec();
     sorted.sort_unstable_by(|a, b| a[c].total_cmp(&b[c]));
     let m = sorted.len();
     let step = |k: usize| -> f64 {
+        if cancel.is_set() {
+            return 0.0;
+        }
         // Prefix of k points. Upper: ξ = next coordinate (1 past the end);
         // lower: ξ = the k-th coordinate.
         let xi_up = if k < m { sorted[k][c] } else { 1.0 };
@@ -159,7 +174,7 @@ fn rec_sided(pts: &[&[f64]], c: usize, d: usize, scale: f64, nf: f64, upper: boo
     best
 }
 
-fn last_two(pts: &[&[f64]], c: usize, scale_up: f64, scale_low: f64, nf: f64, top: bool) -> f64 {
+fn last_two(pts: &[&[f64]], c: usize, scale_up: f64, scale_low: f64, nf: f64, top: bool, cancel: Cancel<'_>) -> f64 {
     if !top || pts.len() < 4096 {
         return last_two_sided(pts, c, scale_up, scale_low, nf);
     }
@@ -172,7 +187,7 @@ fn last_two(pts: &[&[f64]], c: usize, scale_up: f64, scale_low: f64, nf: f64, to
     let bounds: Vec<usize> = (0..=chunks).map(|t| ((t as f64 / chunks as f64).sqrt() * (m + 1) as f64) as usize).collect();
     (0..chunks)
         .into_par_iter()
-        .map(|t| sweep(&sorted, c, bounds[t], bounds[t + 1].min(m + 1), scale_up, scale_low, nf))
+        .map(|t| sweep(&sorted, c, bounds[t], bounds[t + 1].min(m + 1), scale_up, scale_low, nf, cancel))
         .reduce(|| 0.0, f64::max)
 }
 
@@ -182,11 +197,12 @@ fn last_two_sided(pts: &[&[f64]], c: usize, scale_up: f64, scale_low: f64, nf: f
     let mut sorted: Vec<&[f64]> = pts.to_vec();
     sorted.sort_unstable_by(|a, b| a[c].total_cmp(&b[c]));
     let m = sorted.len();
-    sweep(&sorted, c, 0, m + 1, scale_up, scale_low, nf)
+    sweep(&sorted, c, 0, m + 1, scale_up, scale_low, nf, Cancel::NEVER)
 }
 
 /// Prefixes `k0..k1` of `sorted` (ascending in coordinate `c`).
-fn sweep(sorted: &[&[f64]], c: usize, k0: usize, k1: usize, scale_up: f64, scale_low: f64, nf: f64) -> f64 {
+#[allow(clippy::too_many_arguments)]
+fn sweep(sorted: &[&[f64]], c: usize, k0: usize, k1: usize, scale_up: f64, scale_low: f64, nf: f64, cancel: Cancel<'_>) -> f64 {
     let m = sorted.len();
     let mut ys: Vec<f64> = sorted[..k0.min(m)].iter().map(|p| p[c + 1]).collect();
     ys.sort_unstable_by(f64::total_cmp);
@@ -194,6 +210,9 @@ fn sweep(sorted: &[&[f64]], c: usize, k0: usize, k1: usize, scale_up: f64, scale
     let inv = 1.0 / nf;
     let mut best: f64 = 0.0;
     for k in k0..k1 {
+        if k % 256 == 0 && cancel.is_set() {
+            break;
+        }
         // Upper side on the prefix of k points, ξ the next first coordinate.
         if !scale_up.is_nan() {
             let xi = scale_up * if k < m { sorted[k][c] } else { 1.0 };
@@ -258,6 +277,14 @@ fn local(points: PointsView<'_>, y: &[f64]) -> f64 {
 /// # Errors
 /// Bad points, or zero iterations/restarts.
 pub fn star_lower_bound(points: PointsView<'_>, opts: &StarOptions) -> Result<f64, Error> {
+    star_lower_bound_with(points, opts, Cancel::NEVER)
+}
+
+/// [`star_lower_bound`] that stops early when `cancel` is set.
+///
+/// # Errors
+/// As [`star_lower_bound`], and [`Error::Cancelled`].
+pub fn star_lower_bound_with(points: PointsView<'_>, opts: &StarOptions, cancel: Cancel<'_>) -> Result<f64, Error> {
     points.check_unit_cube("star discrepancy")?;
     if opts.iterations == 0 || opts.restarts == 0 {
         return Err(Error::param("iterations", "threshold accepting needs iterations >= 1 and restarts >= 1"));
@@ -292,6 +319,9 @@ pub fn star_lower_bound(points: PointsView<'_>, opts: &StarOptions) -> Result<f6
                 t0 = t0.max((eval(&cand) - cur_v).abs());
             }
             for it in 0..iters {
+                if it % 256 == 0 && cancel.is_set() {
+                    break;
+                }
                 let frac = 1.0 - it as f64 / iters as f64;
                 let threshold = t0 * frac * 0.5;
                 let cand = neighbour(&cur, &grids, 0.05 + 0.45 * frac, &mut rng);
@@ -305,6 +335,7 @@ pub fn star_lower_bound(points: PointsView<'_>, opts: &StarOptions) -> Result<f6
             best
         })
         .reduce(|| 0.0, f64::max);
+    cancel.check()?;
     Ok(best)
 }
 
