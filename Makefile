@@ -15,6 +15,7 @@ test-slow:
 bench:
 	python benchmarks/bench_vs_scipy.py
 	python benchmarks/bench_metrics.py --curves
+	python benchmarks/bench_samplers.py
 
 lint:
 	cargo fmt --check

@@ -21,6 +21,11 @@ FACTORIES = {
     "rank1_lattice": (lambda rng: pt.Rank1Lattice(3, korobov=7, randomize="rotation", rng=rng), 101),
     "fibonacci": (lambda rng: pt.Fibonacci(randomize="rotation", rng=rng), 89),
     "kronecker": (lambda rng: pt.Kronecker(3, randomize="rotation", rng=rng), 100),
+    "multi_jittered": (lambda rng: pt.MultiJittered(rng=rng), 96),
+    "correlated_multi_jittered": (lambda rng: pt.CorrelatedMultiJittered(rng=rng), 96),
+    "pmj02": (lambda rng: pt.Pmj02(rng=rng), 100),
+    "pmj02bn": (lambda rng: pt.Pmj02bn(rng=rng), 100),
+    "poisson_disk": (lambda rng: pt.PoissonDisk(2, rho=0.7, toroidal=True, rng=rng), 100),
 }
 
 

@@ -11,7 +11,20 @@ from __future__ import annotations
 from pointillist import io, warp
 from pointillist._core import VERSION as __version__
 from pointillist.errors import BalanceWarning, ConvergenceWarning, ParameterError
-from pointillist.pointset import Fibonacci, Grid, Hammersley, LatinHypercube, Rank1Lattice, Stratified, WhiteNoise
+from pointillist.pointset import (
+    CorrelatedMultiJittered,
+    Fibonacci,
+    Grid,
+    Hammersley,
+    LatinHypercube,
+    MultiJittered,
+    Pmj02,
+    Pmj02bn,
+    PoissonDisk,
+    Rank1Lattice,
+    Stratified,
+    WhiteNoise,
+)
 from pointillist.registry import ALL_SAMPLERS
 from pointillist.sampler import Sampler, Sequence
 from pointillist.sequence import (
@@ -29,6 +42,7 @@ __all__ = [
     "ALL_SAMPLERS",
     "BalanceWarning",
     "ConvergenceWarning",
+    "CorrelatedMultiJittered",
     "DigitalNet",
     "DigitalNetB2",
     "Faure",
@@ -38,8 +52,12 @@ __all__ = [
     "Hammersley",
     "Kronecker",
     "LatinHypercube",
+    "MultiJittered",
     "Niederreiter",
     "ParameterError",
+    "Pmj02",
+    "Pmj02bn",
+    "PoissonDisk",
     "Rank1Lattice",
     "Sampler",
     "Sequence",

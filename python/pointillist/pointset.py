@@ -19,6 +19,11 @@ __all__ = [
     "Hammersley",
     "Rank1Lattice",
     "Fibonacci",
+    "MultiJittered",
+    "CorrelatedMultiJittered",
+    "Pmj02",
+    "Pmj02bn",
+    "PoissonDisk",
 ]
 
 
@@ -250,3 +255,167 @@ class Fibonacci(Sampler):
 
     def _sample(self, n: int) -> np.ndarray:
         return _core.fibonacci(self.randomize, self.seed or 0, n)
+
+
+def _dim2(name: str, dim: int) -> int:
+    d = _as_int("dim", dim)
+    if d != 2:
+        raise ParameterError(f"dim {d} is outside 2..=2 for {name}")
+    return d
+
+
+class MultiJittered(Sampler):
+    """Multi-jittered 2D sampling: jittered on an m×k grid and N-rooks at once.
+
+    ``m`` is the largest divisor of n with m ≤ √n. Sub-column and sub-row
+    shuffles are independent per column and row.
+
+    References
+    ----------
+    .. [1] K. Chiu, P. Shirley, C. Wang (1994). Multi-jittered sampling. Graphics Gems IV, 370–374.
+    """
+
+    name = "multi_jittered"
+    randomizations = ("random",)
+    _correlated = False
+
+    def __init__(self, dim: int = 2, *, rng: RngLike = None) -> None:
+        self.dim = _dim2(self.name, dim)
+        self._init_seed(rng, True)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return _core.multi_jittered(self._correlated, self.seed or 0, n)
+
+
+class CorrelatedMultiJittered(MultiJittered):
+    """Correlated multi-jittered 2D sampling: one shuffle shared by every column
+    and one by every row, which lowers variance further.
+
+    References
+    ----------
+    .. [1] A. Kensler (2013). Correlated multi-jittered sampling. Pixar Technical Memo 13-01.
+    """
+
+    name = "correlated_multi_jittered"
+    _correlated = True
+
+
+class Pmj02(Sampler):
+    """Progressive multi-jittered (0,2) sequence: every prefix and every aligned
+    block of 2^k points is a (0, k, 2)-net; ``sample(n)`` is a prefix of
+    ``sample(N)`` for N ≥ n.
+
+    References
+    ----------
+    .. [1] P. Christensen, A. Kensler, C. Kilpatrick (2018). Progressive multi-jittered
+       sample sequences. Computer Graphics Forum 37(4):21–33.
+    .. [2] M. Pharr (2019). Efficient generation of points that satisfy two-dimensional
+       elementary intervals. JCGT 8(1):56–68.
+    """
+
+    name = "pmj02"
+    randomizations = ("random",)
+    _candidates = 1
+
+    def __init__(self, dim: int = 2, *, rng: RngLike = None) -> None:
+        self.dim = _dim2(self.name, dim)
+        self._init_seed(rng, True)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return _core.pmj02(self._candidates, self.seed or 0, n)
+
+
+class Pmj02bn(Pmj02):
+    """pmj02 with blue noise: each point is the best of 10 valid candidates
+    (farthest from the points already placed, on the torus); still (0,2)."""
+
+    name = "pmj02bn"
+    _candidates = 10
+
+
+class PoissonDisk(Sampler):
+    """Poisson-disk sampling in 1–8 dimensions, every pair at least a distance apart.
+
+    Give ``rho`` (relative radius ρ ∈ (0, 1]: the distance is 2ρ·r_max(n), with
+    r_max the densest-packing radius of Lagae–Dutré; 0.75 is typical) or an
+    absolute ``radius``. ``sample(n)`` runs to saturation and keeps a seeded
+    random n of the points, or raises when fewer than n fit.
+
+    Parameters
+    ----------
+    method : {"bridson", "dart_throwing"}
+    candidates : int
+        Bridson's k, annulus candidates per active point (30).
+    max_failures : int
+        Dart throwing stops after this many consecutive rejections.
+    toroidal : bool
+        Distances on the unit torus.
+
+    References
+    ----------
+    .. [1] R. Bridson (2007). Fast Poisson disk sampling in arbitrary dimensions. SIGGRAPH sketches.
+    .. [2] A. Lagae, P. Dutré (2008). A comparison of methods for generating Poisson disk
+       distributions. Computer Graphics Forum 27(1):114–129.
+    """
+
+    name = "poisson_disk"
+    randomizations = ("random",)
+
+    def __init__(
+        self,
+        dim: int = 2,
+        *,
+        rho: Optional[float] = None,
+        radius: Optional[float] = None,
+        method: Literal["bridson", "dart_throwing"] = "bridson",
+        candidates: int = 30,
+        max_failures: int = 10000,
+        toroidal: bool = False,
+        rng: RngLike = None,
+    ) -> None:
+        self.dim = _as_int("dim", dim)
+        if rho is None and radius is None:
+            rho = 0.75
+        self.rho = None if rho is None else float(rho)
+        self.radius = None if radius is None else float(radius)
+        self.method = method
+        self.candidates = _as_int("candidates", candidates)
+        self.max_failures = _as_int("max_failures", max_failures)
+        self.toroidal = bool(toroidal)
+        self._init_seed(rng, True)
+        self._sample(0)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {
+            "dim": self.dim,
+            "rho": self.rho,
+            "radius": self.radius,
+            "method": self.method,
+            "candidates": self.candidates,
+            "max_failures": self.max_failures,
+            "toroidal": self.toroidal,
+        }
+
+    def _args(self) -> tuple:
+        if self.candidates < 1 or self.max_failures < 1:
+            raise ParameterError("invalid candidates: candidates and max_failures must be >= 1")
+        return (self.dim, self.radius, self.rho, self.method, self.candidates, self.max_failures, self.toroidal, self.seed or 0)
+
+    def _sample(self, n: int) -> np.ndarray:
+        return _core.poisson_disk(*self._args(), n)
+
+    def fill(self) -> np.ndarray:
+        """Every point of one saturated run at the absolute ``radius`` (count decided by the process)."""
+        if self.radius is None:
+            raise ParameterError("invalid radius: fill() needs an absolute radius (rho depends on n)")
+        d, r, _, m, c, f, t, s = self._args()
+        return _core.poisson_disk_fill(d, r, m, c, f, t, s)

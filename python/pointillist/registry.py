@@ -4,7 +4,20 @@ from __future__ import annotations
 
 from typing import Dict, Type
 
-from pointillist.pointset import Fibonacci, Grid, Hammersley, LatinHypercube, Rank1Lattice, Stratified, WhiteNoise
+from pointillist.pointset import (
+    CorrelatedMultiJittered,
+    Fibonacci,
+    Grid,
+    Hammersley,
+    LatinHypercube,
+    MultiJittered,
+    Pmj02,
+    Pmj02bn,
+    PoissonDisk,
+    Rank1Lattice,
+    Stratified,
+    WhiteNoise,
+)
 from pointillist.sampler import Sampler
 from pointillist.sequence import (
     DigitalNet,
@@ -38,5 +51,10 @@ ALL_SAMPLERS: Dict[str, Type[Sampler]] = {
         Rank1Lattice,
         Fibonacci,
         Kronecker,
+        MultiJittered,
+        CorrelatedMultiJittered,
+        Pmj02,
+        Pmj02bn,
+        PoissonDisk,
     )
 }

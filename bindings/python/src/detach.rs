@@ -48,7 +48,9 @@ where
                     }
                 }
                 Err(RecvTimeoutError::Disconnected) => {
-                    return Err(pyo3::exceptions::PyRuntimeError::new_err("internal error: the worker stopped without a result"))
+                    return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                        "internal error: the worker stopped without a result",
+                    ))
                 }
             }
         }

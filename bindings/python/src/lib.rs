@@ -4,6 +4,7 @@ mod arrays;
 mod detach;
 mod errors;
 mod metrics;
+mod pointset;
 mod sequence;
 mod warp;
 
@@ -74,6 +75,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(metrics::integrand_families, m)?)?;
     m.add_function(wrap_pyfunction!(metrics::l2_kinds, m)?)?;
     m.add_class::<metrics::IntegrandFamily>()?;
+    m.add_function(wrap_pyfunction!(pointset::multi_jittered, m)?)?;
+    m.add_function(wrap_pyfunction!(pointset::pmj02, m)?)?;
+    m.add_function(wrap_pyfunction!(pointset::poisson_disk, m)?)?;
+    m.add_function(wrap_pyfunction!(pointset::poisson_disk_fill, m)?)?;
     m.add_function(wrap_pyfunction!(primes, m)?)?;
     m.add_function(wrap_pyfunction!(faure_base, m)?)?;
     m.add_function(wrap_pyfunction!(sequence::sobol, m)?)?;

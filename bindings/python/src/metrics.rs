@@ -40,12 +40,21 @@ pub fn l2_discrepancy_py(
     };
     let v = view(&points, kind.name())?;
     let r = run_cancellable(py, |c| {
-        pointillist::metrics::discrepancy::l2::l2_discrepancy_with(v, kind, weights.as_deref(), method, c)
+        pointillist::metrics::discrepancy::l2::l2_discrepancy_with(
+            v,
+            kind,
+            weights.as_deref(),
+            method,
+            c,
+        )
     })?;
     Ok((r.value, r.squared))
 }
 
-fn views<'a>(arrs: &'a [PyReadonlyArray2<'_, f64>], metric: &'static str) -> PyResult<Vec<PointsView<'a>>> {
+fn views<'a>(
+    arrs: &'a [PyReadonlyArray2<'_, f64>],
+    metric: &'static str,
+) -> PyResult<Vec<PointsView<'a>>> {
     arrs.iter().map(|a| view(a, metric)).collect()
 }
 
@@ -65,18 +74,39 @@ pub fn star_discrepancy(
 ) -> PyResult<(f64, f64, bool)> {
     use pointillist::metrics::discrepancy::star::*;
     let v = view(&points, "star discrepancy")?;
-    let opts = StarOptions { max_exact_work, iterations, restarts, max_cells, seed: pointillist::seed::Seed(seed) };
+    let opts = StarOptions {
+        max_exact_work,
+        iterations,
+        restarts,
+        max_cells,
+        seed: pointillist::seed::Seed(seed),
+    };
     let r = run_cancellable(py, |c| match mode {
         "auto" if exact_work(v.n(), v.dim) <= max_exact_work => {
-            star_exact_with(v, max_exact_work, c).map(|x| StarDiscrepancy { lower: x, upper: x, exact: true })
+            star_exact_with(v, max_exact_work, c).map(|x| StarDiscrepancy {
+                lower: x,
+                upper: x,
+                exact: true,
+            })
         }
-        "exact" => star_exact_with(v, max_exact_work, c).map(|x| StarDiscrepancy { lower: x, upper: x, exact: true }),
+        "exact" => star_exact_with(v, max_exact_work, c).map(|x| StarDiscrepancy {
+            lower: x,
+            upper: x,
+            exact: true,
+        }),
         "bounds" | "auto" => {
             let lower = star_lower_bound_with(v, &opts, c)?;
             let upper = star_upper_bound(v, max_cells)?;
-            Ok(StarDiscrepancy { lower, upper: upper.max(lower), exact: false })
+            Ok(StarDiscrepancy {
+                lower,
+                upper: upper.max(lower),
+                exact: false,
+            })
         }
-        _ => Err(Error::param("mode", format!("{mode:?} is not one of auto, exact, bounds"))),
+        _ => Err(Error::param(
+            "mode",
+            format!("{mode:?} is not one of auto, exact, bounds"),
+        )),
     })?;
     Ok((r.lower, r.upper, r.exact))
 }
@@ -84,13 +114,24 @@ pub fn star_discrepancy(
 fn matrices_arg(m: &numpy::PyReadonlyArray3<'_, u32>) -> pointillist::metrics::net::Matrices {
     let a = m.as_array();
     let (s, r, c) = a.dim();
-    (0..s).map(|j| (0..r).map(|i| (0..c).map(|k| a[[j, i, k]]).collect()).collect()).collect()
+    (0..s)
+        .map(|j| {
+            (0..r)
+                .map(|i| (0..c).map(|k| a[[j, i, k]]).collect())
+                .collect()
+        })
+        .collect()
 }
 
 /// t-value of a digital net from its generator matrices `(dim, rows, cols)`.
 #[pyfunction]
 #[pyo3(signature = (base, matrices, m))]
-pub fn t_value(py: Python<'_>, base: u32, matrices: numpy::PyReadonlyArray3<'_, u32>, m: usize) -> PyResult<usize> {
+pub fn t_value(
+    py: Python<'_>,
+    base: u32,
+    matrices: numpy::PyReadonlyArray3<'_, u32>,
+    m: usize,
+) -> PyResult<usize> {
     let mats = matrices_arg(&matrices);
     run(py, || pointillist::metrics::net::t_value(base, &mats, m))
 }
@@ -106,15 +147,22 @@ pub fn t_value_pairs<'py>(
 ) -> PyResult<Bound<'py, numpy::PyArray2<i64>>> {
     let mats = matrices_arg(&matrices);
     let s = mats.len();
-    let t = run(py, || pointillist::metrics::net::t_value_pairs(base, &mats, m))?;
+    let t = run(py, || {
+        pointillist::metrics::net::t_value_pairs(base, &mats, m)
+    })?;
     let flat: Vec<i64> = t.into_iter().flatten().map(|v| v as i64).collect();
-    let arr = numpy::ndarray::Array2::from_shape_vec((s, s), flat).map_err(|e| py_err(Error::param("matrices", e.to_string())))?;
+    let arr = numpy::ndarray::Array2::from_shape_vec((s, s), flat)
+        .map_err(|e| py_err(Error::param("matrices", e.to_string())))?;
     Ok(numpy::IntoPyArray::into_pyarray(arr, py))
 }
 
 /// t-value of a point set of `base^m` points by counting elementary intervals.
 #[pyfunction]
-pub fn t_value_points(py: Python<'_>, points: PyReadonlyArray2<'_, f64>, base: u32) -> PyResult<usize> {
+pub fn t_value_points(
+    py: Python<'_>,
+    points: PyReadonlyArray2<'_, f64>,
+    base: u32,
+) -> PyResult<usize> {
     let v = view(&points, "t_value")?;
     run(py, || pointillist::metrics::net::t_value_points(v, base))
 }
@@ -128,8 +176,15 @@ pub fn nearest_neighbors<'py>(
     toroidal: bool,
 ) -> PyResult<(Bound<'py, numpy::PyArray1<f64>>, f64, f64, f64)> {
     let v = view(&points, "nearest neighbours")?;
-    let r = run(py, || pointillist::metrics::neighbors::nearest_neighbors(v, toroidal))?;
-    Ok((numpy::IntoPyArray::into_pyarray(r.distances, py), r.min, r.mean, r.std))
+    let r = run(py, || {
+        pointillist::metrics::neighbors::nearest_neighbors(v, toroidal)
+    })?;
+    Ok((
+        numpy::IntoPyArray::into_pyarray(r.distances, py),
+        r.min,
+        r.mean,
+        r.std,
+    ))
 }
 
 /// The densest-packing radius of `n` balls in the unit volume (dim 1..=8).
@@ -157,12 +212,24 @@ pub fn pair_correlation<'py>(
     bins: usize,
     sigma: f64,
     toroidal: bool,
-) -> PyResult<(Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>)> {
+) -> PyResult<(
+    Bound<'py, numpy::PyArray1<f64>>,
+    Bound<'py, numpy::PyArray1<f64>>,
+)> {
     use pointillist::metrics::pair_correlation::*;
     let vs = views(&sets, "pair correlation")?;
-    let cfg = PcfConfig { r_min, r_max, bins, sigma, toroidal };
+    let cfg = PcfConfig {
+        r_min,
+        r_max,
+        bins,
+        sigma,
+        toroidal,
+    };
     let r = run(py, || pair_correlation(&vs, &cfg))?;
-    Ok((numpy::IntoPyArray::into_pyarray(r.radii, py), numpy::IntoPyArray::into_pyarray(r.values, py)))
+    Ok((
+        numpy::IntoPyArray::into_pyarray(r.radii, py),
+        numpy::IntoPyArray::into_pyarray(r.values, py),
+    ))
 }
 
 /// Mean periodogram of point sets as a flat array of `resolution^dim` values.
@@ -180,22 +247,39 @@ pub fn power_spectrum<'py>(
     let method = match method {
         "nufft" => SpectrumMethod::Nufft { tolerance },
         "direct" => SpectrumMethod::Direct,
-        _ => return Err(py_err(Error::param("method", format!("{method:?} is not one of nufft, direct")))),
+        _ => {
+            return Err(py_err(Error::param(
+                "method",
+                format!("{method:?} is not one of nufft, direct"),
+            )))
+        }
     };
-    let s = run(py, || power_spectrum(&vs, &SpectrumConfig { resolution, method }))?;
+    let s = run(py, || {
+        power_spectrum(&vs, &SpectrumConfig { resolution, method })
+    })?;
     Ok(numpy::IntoPyArray::into_pyarray(s.power, py))
 }
 
-fn spectrum_arg(power: &numpy::PyReadonlyArrayDyn<'_, f64>) -> PyResult<pointillist::metrics::spectrum::Spectrum> {
+fn spectrum_arg(
+    power: &numpy::PyReadonlyArrayDyn<'_, f64>,
+) -> PyResult<pointillist::metrics::spectrum::Spectrum> {
     use numpy::PyUntypedArrayMethods;
     let shape = power.shape().to_vec();
     let dim = shape.len();
     let k = shape.first().copied().unwrap_or(0);
     if !(1..=3).contains(&dim) || shape.iter().any(|&s| s != k) || k < 2 || k % 2 != 0 {
-        return Err(py_err(Error::param("spectrum", format!("expected a (K,)*dim array with K even and dim 1..=3, got shape {shape:?}"))));
+        return Err(py_err(Error::param(
+            "spectrum",
+            format!("expected a (K,)*dim array with K even and dim 1..=3, got shape {shape:?}"),
+        )));
     }
     let data = power.as_array().iter().copied().collect();
-    Ok(pointillist::metrics::spectrum::Spectrum { resolution: k, dim, power: data, realizations: 1 })
+    Ok(pointillist::metrics::spectrum::Spectrum {
+        resolution: k,
+        dim,
+        power: data,
+        realizations: 1,
+    })
 }
 
 /// Radial profile of a spectrum array: `(radii, mean, anisotropy, counts)`.
@@ -223,13 +307,23 @@ pub fn radial_profile<'py>(
 
 /// Pilleboue et al. variance prediction from a 2D spectrum array.
 #[pyfunction]
-pub fn variance_prediction(power: numpy::PyReadonlyArrayDyn<'_, f64>, n: usize, integrand: &str, size: f64) -> PyResult<f64> {
+pub fn variance_prediction(
+    power: numpy::PyReadonlyArrayDyn<'_, f64>,
+    n: usize,
+    integrand: &str,
+    size: f64,
+) -> PyResult<f64> {
     use pointillist::metrics::spectrum::RadialIntegrand;
     let s = spectrum_arg(&power)?;
     let f = match integrand {
         "gaussian" => RadialIntegrand::Gaussian { sigma: size },
         "disk" => RadialIntegrand::Disk { radius: size },
-        _ => return Err(py_err(Error::param("integrand", format!("{integrand:?} is not one of gaussian, disk")))),
+        _ => {
+            return Err(py_err(Error::param(
+                "integrand",
+                format!("{integrand:?} is not one of gaussian, disk"),
+            )))
+        }
     };
     pointillist::metrics::spectrum::variance_prediction(&s, n, f).map_err(py_err)
 }
@@ -248,7 +342,14 @@ impl IntegrandFamily {
     fn new(py: Python<'_>, family: &str, dim: usize, count: usize, seed: u64) -> PyResult<Self> {
         use pointillist::metrics::integration::Family;
         let fam = Family::parse(family).map_err(py_err)?;
-        let fs = run(py, || pointillist::metrics::integration::family(fam, dim, count, pointillist::seed::Seed(seed)))?;
+        let fs = run(py, || {
+            pointillist::metrics::integration::family(
+                fam,
+                dim,
+                count,
+                pointillist::seed::Seed(seed),
+            )
+        })?;
         Ok(IntegrandFamily { fs, dim })
     }
 
@@ -259,7 +360,11 @@ impl IntegrandFamily {
     }
 
     /// Estimates `(1/n) Σ f(x_i)` for every integrand.
-    fn estimate<'py>(&self, py: Python<'py>, points: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+    fn estimate<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
         let v = view(&points, "integration")?;
         let fs = &self.fs;
         let e = run(py, || pointillist::metrics::integration::estimate(v, fs))?;
@@ -267,11 +372,24 @@ impl IntegrandFamily {
     }
 
     /// f_m(x_i) for one integrand m, as an array of n values.
-    fn evaluate<'py>(&self, py: Python<'py>, m: usize, points: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        m: usize,
+        points: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
         let v = view(&points, "integration")?;
-        let f = self.fs.get(m).ok_or_else(|| py_err(Error::param("m", format!("{m} is not below {}", self.fs.len()))))?;
+        let f = self.fs.get(m).ok_or_else(|| {
+            py_err(Error::param(
+                "m",
+                format!("{m} is not below {}", self.fs.len()),
+            ))
+        })?;
         if v.dim != self.dim {
-            return Err(py_err(Error::param("points", format!("integrand of dim {} got points of dim {}", self.dim, v.dim))));
+            return Err(py_err(Error::param(
+                "points",
+                format!("integrand of dim {} got points of dim {}", self.dim, v.dim),
+            )));
         }
         let out: Vec<f64> = (0..v.n()).map(|i| f.eval(v.point(i))).collect();
         Ok(numpy::IntoPyArray::into_pyarray(out, py))
@@ -291,7 +409,10 @@ impl IntegrandFamily {
 /// Integrand family names.
 #[pyfunction]
 pub fn integrand_families() -> Vec<&'static str> {
-    pointillist::metrics::integration::Family::ALL.iter().map(|f| f.name()).collect()
+    pointillist::metrics::integration::Family::ALL
+        .iter()
+        .map(|f| f.name())
+        .collect()
 }
 
 /// L2 discrepancy kinds.

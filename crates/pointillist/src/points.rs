@@ -51,8 +51,16 @@ impl<'a> PointsView<'a> {
     ///
     /// # Errors
     /// [`crate::Error::Parameter`] naming the first offending value.
-    pub fn unit_cube(data: &'a [f64], dim: usize, metric: &'static str) -> Result<Self, crate::Error> {
-        let v = PointsView { data, dim, domain: Domain::UnitCube };
+    pub fn unit_cube(
+        data: &'a [f64],
+        dim: usize,
+        metric: &'static str,
+    ) -> Result<Self, crate::Error> {
+        let v = PointsView {
+            data,
+            dim,
+            domain: Domain::UnitCube,
+        };
         v.check_unit_cube(metric)?;
         Ok(v)
     }
@@ -69,7 +77,12 @@ impl<'a> PointsView<'a> {
 
     /// Coordinate `axis` of every point, as one contiguous column.
     pub fn column(&self, axis: usize) -> Vec<f64> {
-        self.data.iter().skip(axis).step_by(self.dim).copied().collect()
+        self.data
+            .iter()
+            .skip(axis)
+            .step_by(self.dim)
+            .copied()
+            .collect()
     }
 
     /// Checks shape and range for a unit-cube metric (see [`PointsView::unit_cube`]).
@@ -79,22 +92,40 @@ impl<'a> PointsView<'a> {
     pub fn check_unit_cube(&self, metric: &'static str) -> Result<(), crate::Error> {
         use crate::Error;
         if self.domain != Domain::UnitCube {
-            return Err(Error::Domain { metric, expected: Domain::UnitCube, found: self.domain });
+            return Err(Error::Domain {
+                metric,
+                expected: Domain::UnitCube,
+                found: self.domain,
+            });
         }
         if self.dim == 0 {
-            return Err(Error::param("points", format!("{metric} needs dim >= 1, got 0 columns")));
+            return Err(Error::param(
+                "points",
+                format!("{metric} needs dim >= 1, got 0 columns"),
+            ));
         }
         if self.data.len() % self.dim != 0 {
             return Err(Error::param(
                 "points",
-                format!("{} values do not make rows of {} columns", self.data.len(), self.dim),
+                format!(
+                    "{} values do not make rows of {} columns",
+                    self.data.len(),
+                    self.dim
+                ),
             ));
         }
         if self.data.is_empty() {
-            return Err(Error::param("points", format!("{metric} needs at least one point, got 0")));
+            return Err(Error::param(
+                "points",
+                format!("{metric} needs at least one point, got 0"),
+            ));
         }
         if let Some(k) = self.data.iter().position(|x| !(0.0..=1.0).contains(x)) {
-            let what = if self.data[k].is_nan() { "NaN".to_string() } else { format!("{}", self.data[k]) };
+            let what = if self.data[k].is_nan() {
+                "NaN".to_string()
+            } else {
+                format!("{}", self.data[k])
+            };
             return Err(Error::param(
                 "points",
                 format!(

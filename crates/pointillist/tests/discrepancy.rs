@@ -38,9 +38,15 @@ fn star_brute(data: &[f64], d: usize) -> f64 {
     loop {
         let y: Vec<f64> = idx.iter().zip(&grids).map(|(&i, g)| g[i]).collect();
         let vol: f64 = y.iter().product();
-        let open = (0..n).filter(|&i| (0..d).all(|k| data[i * d + k] < y[k])).count();
-        let closed = (0..n).filter(|&i| (0..d).all(|k| data[i * d + k] <= y[k])).count();
-        best = best.max(vol - open as f64 / n as f64).max(closed as f64 / n as f64 - vol);
+        let open = (0..n)
+            .filter(|&i| (0..d).all(|k| data[i * d + k] < y[k]))
+            .count();
+        let closed = (0..n)
+            .filter(|&i| (0..d).all(|k| data[i * d + k] <= y[k]))
+            .count();
+        best = best
+            .max(vol - open as f64 / n as f64)
+            .max(closed as f64 / n as f64 - vol);
         let mut k = 0;
         loop {
             if k == d {
@@ -65,7 +71,10 @@ fn star_exact_matches_brute_force() {
                 let data = random(n, d, seed + 10 * d as u64, bits);
                 let exact = star_exact(view(&data, d), 1e12).unwrap();
                 let brute = star_brute(&data, d);
-                assert!((exact - brute).abs() < 1e-14, "d={d} n={n} seed={seed} bits={bits:?}: {exact} vs {brute}");
+                assert!(
+                    (exact - brute).abs() < 1e-14,
+                    "d={d} n={n} seed={seed} bits={bits:?}: {exact} vs {brute}"
+                );
             }
         }
     }
@@ -75,7 +84,9 @@ fn star_exact_matches_brute_force() {
 fn star_exact_1d_closed_form() {
     // Centred grid (2i−1)/(2n): D* = 1/(2n).
     let n = 50;
-    let data: Vec<f64> = (1..=n).map(|i| (2 * i - 1) as f64 / (2 * n) as f64).collect();
+    let data: Vec<f64> = (1..=n)
+        .map(|i| (2 * i - 1) as f64 / (2 * n) as f64)
+        .collect();
     assert!((star_exact(view(&data, 1), 1e12).unwrap() - 0.5 / n as f64).abs() < 1e-15);
 }
 
@@ -85,10 +96,17 @@ fn star_bounds_bracket_exact() {
         let data = random(n, d, 5, None);
         let v = view(&data, d);
         let exact = star_exact(v, 1e12).unwrap();
-        let opts = StarOptions { iterations: 3000, restarts: 4, ..Default::default() };
+        let opts = StarOptions {
+            iterations: 3000,
+            restarts: 4,
+            ..Default::default()
+        };
         let lower = star_lower_bound(v, &opts).unwrap();
         let upper = star_upper_bound(v, 1 << 18).unwrap();
-        assert!(lower <= exact + 1e-15 && exact <= upper + 1e-15, "{lower} {exact} {upper}");
+        assert!(
+            lower <= exact + 1e-15 && exact <= upper + 1e-15,
+            "{lower} {exact} {upper}"
+        );
         assert!(lower > 0.7 * exact, "TA found {lower} of {exact}");
         let m = if d == 2 { 256.0 } else { 32.0 };
         assert!(upper - exact <= d as f64 / m + 1e-12);
@@ -100,7 +118,16 @@ fn star_refuses_oversized_exact() {
     let data = random(2000, 5, 1, None);
     let e = star_exact(view(&data, 5), 1e9).unwrap_err().to_string();
     assert!(e.contains("bounds"), "{e}");
-    let r = star_discrepancy(view(&data, 5), &StarOptions { max_exact_work: 1e9, iterations: 200, restarts: 2, ..Default::default() }).unwrap();
+    let r = star_discrepancy(
+        view(&data, 5),
+        &StarOptions {
+            max_exact_work: 1e9,
+            iterations: 200,
+            restarts: 2,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert!(!r.exact && r.lower <= r.upper);
 }
 
@@ -126,7 +153,9 @@ fn one_point_closed_forms() {
 fn centred_grid_1d_l2_star() {
     // Niederreiter (1992) eq. 2.14: D² = 1/(12 n²) for (2i−1)/(2n).
     let n = 64;
-    let data: Vec<f64> = (1..=n).map(|i| (2 * i - 1) as f64 / (2 * n) as f64).collect();
+    let data: Vec<f64> = (1..=n)
+        .map(|i| (2 * i - 1) as f64 / (2 * n) as f64)
+        .collect();
     let v = l2_discrepancy(view(&data, 1), L2Kind::L2Star, None, Method::Auto).unwrap();
     assert!((v.squared - 1.0 / (12.0 * (n * n) as f64)).abs() < 1e-18);
     assert!((v.value - v.squared.sqrt()).abs() < 1e-18);
@@ -143,7 +172,13 @@ fn fast2d_equals_direct() {
                 // Both keep the O(1) sums to ~1e-17 (unit weights); arbitrary
                 // weights round the kernel constants α + γe once (ε of O(1)).
                 // Diaphony's kernel has irrational constants (2π²) and terms up to ~18.
-                let tol = if kind == L2Kind::Diaphony { 1e-14 } else if w.is_some() { 1e-15 } else { 2e-16 };
+                let tol = if kind == L2Kind::Diaphony {
+                    1e-14
+                } else if w.is_some() {
+                    1e-15
+                } else {
+                    2e-16
+                };
                 assert!((a - b).abs() <= tol, "{kind:?} {w:?}: {a} vs {b}");
             }
         }
@@ -155,7 +190,12 @@ fn weighted_all_projections_identity() {
     // With α = 1, D²_γ = Σ_{u≠∅} γ_u D²_u: check for d = 2 by projections.
     let data = random(200, 2, 9, None);
     let g = [0.3, 0.8];
-    for kind in [L2Kind::Centered, L2Kind::WrapAround, L2Kind::Mixture, L2Kind::Symmetric] {
+    for kind in [
+        L2Kind::Centered,
+        L2Kind::WrapAround,
+        L2Kind::Mixture,
+        L2Kind::Symmetric,
+    ] {
         let full = l2(&data, 2, kind, Some(&g), Method::Direct);
         let col = |k: usize| -> Vec<f64> { (0..200).map(|i| data[2 * i + k]).collect() };
         let one = |k: usize| l2(&col(k), 1, kind, Some(&[1.0]), Method::Direct);
@@ -174,12 +214,24 @@ fn weighted_all_projections_identity() {
 fn bad_input_is_refused() {
     let empty: [f64; 0] = [];
     assert!(PointsView::unit_cube(&empty, 2, "x").is_err());
-    assert!(PointsView::unit_cube(&[0.1, f64::NAN], 2, "x").unwrap_err().to_string().contains("NaN"));
+    assert!(PointsView::unit_cube(&[0.1, f64::NAN], 2, "x")
+        .unwrap_err()
+        .to_string()
+        .contains("NaN"));
     assert!(PointsView::unit_cube(&[0.1, 1.5], 2, "x").is_err());
     assert!(PointsView::unit_cube(&[0.1, 0.2, 0.3], 2, "x").is_err());
     let data = random(10, 3, 1, None);
     assert!(l2_discrepancy(view(&data, 3), L2Kind::L2Star, None, Method::Fast2d).is_err());
     assert!(l2_discrepancy(view(&data, 3), L2Kind::L2Star, Some(&[1.0]), Method::Auto).is_err());
-    assert!(l2_discrepancy(view(&data, 3), L2Kind::L2Star, Some(&[1.0, -1.0, 1.0]), Method::Auto).is_err());
-    assert!(L2Kind::parse("cd").unwrap_err().to_string().contains("centered"));
+    assert!(l2_discrepancy(
+        view(&data, 3),
+        L2Kind::L2Star,
+        Some(&[1.0, -1.0, 1.0]),
+        Method::Auto
+    )
+    .is_err());
+    assert!(L2Kind::parse("cd")
+        .unwrap_err()
+        .to_string()
+        .contains("centered"));
 }

@@ -6,33 +6,63 @@ use pointillist::prelude::*;
 
 #[test]
 fn closed_forms_match_cubature_in_2d() {
-    for fam in [Family::Gaussian, Family::Oscillatory, Family::ProductPeak, Family::Polynomial] {
+    for fam in [
+        Family::Gaussian,
+        Family::Oscillatory,
+        Family::ProductPeak,
+        Family::Polynomial,
+    ] {
         for f in family(fam, 2, 6, Seed(1)).unwrap() {
             let q = cubature_2d(&|a, b| f.eval(&[a, b]), 1e-13);
-            assert!((q - f.exact()).abs() < 1e-11, "{fam:?}: {q} vs {}", f.exact());
+            assert!(
+                (q - f.exact()).abs() < 1e-11,
+                "{fam:?}: {q} vs {}",
+                f.exact()
+            );
         }
     }
     // Discontinuous ones converge slowly under cubature: 1e-6 is plenty to catch a wrong formula.
     for fam in [Family::Heaviside, Family::Disk] {
         for f in family(fam, 2, 6, Seed(2)).unwrap() {
             let q = cubature_2d(&|a, b| f.eval(&[a, b]), 1e-9);
-            assert!((q - f.exact()).abs() < 2e-6, "{fam:?}: {q} vs {}", f.exact());
+            assert!(
+                (q - f.exact()).abs() < 2e-6,
+                "{fam:?}: {q} vs {}",
+                f.exact()
+            );
         }
     }
 }
 
 #[test]
 fn references_match_sobol_estimates_in_higher_dims() {
-    let p = sobol(6, Owen::new(Seed(5)), Order::Natural, None).unwrap().sample(1 << 18).unwrap();
+    let p = sobol(6, Owen::new(Seed(5)), Order::Natural, None)
+        .unwrap()
+        .sample(1 << 18)
+        .unwrap();
     for d in [3usize, 6] {
-        let cols: Vec<f64> = p.data.chunks_exact(6).flat_map(|r| r[..d].to_vec()).collect();
+        let cols: Vec<f64> = p
+            .data
+            .chunks_exact(6)
+            .flat_map(|r| r[..d].to_vec())
+            .collect();
         let v = PointsView::unit_cube(&cols, d, "t").unwrap();
-        for fam in [Family::Gaussian, Family::Heaviside, Family::Oscillatory, Family::ProductPeak, Family::Polynomial] {
+        for fam in [
+            Family::Gaussian,
+            Family::Heaviside,
+            Family::Oscillatory,
+            Family::ProductPeak,
+            Family::Polynomial,
+        ] {
             let fs = family(fam, d, 8, Seed(3)).unwrap();
             let est = estimate(v, &fs).unwrap();
             for (f, e) in fs.iter().zip(est) {
                 let scale = f.exact().abs().max(1e-3);
-                assert!((e - f.exact()).abs() < 2e-3 * scale.max(1.0), "{fam:?} d={d}: {e} vs {}", f.exact());
+                assert!(
+                    (e - f.exact()).abs() < 2e-3 * scale.max(1.0),
+                    "{fam:?} d={d}: {e} vs {}",
+                    f.exact()
+                );
             }
         }
     }
@@ -48,7 +78,10 @@ fn heaviside_volumes_are_in_range_and_dims_are_checked() {
     }
     assert!(family(Family::Heaviside, 13, 1, Seed(0)).is_err());
     assert!(family(Family::Disk, 3, 1, Seed(0)).is_err());
-    assert!(Family::parse("gauss").unwrap_err().to_string().contains("gaussian"));
+    assert!(Family::parse("gauss")
+        .unwrap_err()
+        .to_string()
+        .contains("gaussian"));
 }
 
 #[test]

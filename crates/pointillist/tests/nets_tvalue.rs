@@ -8,7 +8,11 @@ use pointillist::sequence::sobol_columns;
 
 fn binary_matrices(cols: &[[u32; 32]], m: usize) -> Matrices {
     cols.iter()
-        .map(|c| (0..m).map(|r| (0..m).map(|k| (c[k] >> (31 - r)) & 1).collect()).collect())
+        .map(|c| {
+            (0..m)
+                .map(|r| (0..m).map(|k| (c[k] >> (31 - r)) & 1).collect())
+                .collect()
+        })
         .collect()
 }
 
@@ -16,15 +20,25 @@ fn binary_matrices(cols: &[[u32; 32]], m: usize) -> Matrices {
 fn sobol_2d_is_t0_at_every_m() {
     let cols = sobol_columns(2).unwrap();
     for m in 1..=16 {
-        assert_eq!(t_value(2, &binary_matrices(&cols, m), m).unwrap(), 0, "m={m}");
+        assert_eq!(
+            t_value(2, &binary_matrices(&cols, m), m).unwrap(),
+            0,
+            "m={m}"
+        );
     }
     // And by counting the points themselves, scrambled or not.
     for m in [4usize, 10, 14] {
         for scrambled in [false, true] {
             let p = if scrambled {
-                sobol(2, Owen::new(Seed(3)), Order::Natural, None).unwrap().sample(1 << m).unwrap()
+                sobol(2, Owen::new(Seed(3)), Order::Natural, None)
+                    .unwrap()
+                    .sample(1 << m)
+                    .unwrap()
             } else {
-                sobol(2, Unscrambled, Order::Natural, None).unwrap().sample(1 << m).unwrap()
+                sobol(2, Unscrambled, Order::Natural, None)
+                    .unwrap()
+                    .sample(1 << m)
+                    .unwrap()
             };
             let v = PointsView::unit_cube(&p.data, 2, "t").unwrap();
             assert_eq!(t_value_points(v, 2).unwrap(), 0);
@@ -41,7 +55,10 @@ fn sobol_higher_dims_meet_the_degree_bound_and_counts_agree() {
         for m in [6usize, 10] {
             let t = t_value(2, &binary_matrices(&cols[..s], m), m).unwrap();
             assert!(t <= bound[s - 1], "s={s} m={m} t={t}");
-            let p = sobol(s, Owen::new(Seed(1)), Order::Natural, None).unwrap().sample(1 << m).unwrap();
+            let p = sobol(s, Owen::new(Seed(1)), Order::Natural, None)
+                .unwrap()
+                .sample(1 << m)
+                .unwrap();
             let v = PointsView::unit_cube(&p.data, s, "t").unwrap();
             assert_eq!(t_value_points(v, 2).unwrap(), t, "s={s} m={m}");
         }
@@ -64,9 +81,14 @@ fn faure_is_t0_and_degenerate_nets_are_caught() {
         .collect();
     assert_eq!(t_value(3, &mats, m).unwrap(), 0);
     let p = faure(3, OwenB::new(Seed(2))).unwrap().sample(81).unwrap();
-    assert_eq!(t_value_points(PointsView::unit_cube(&p.data, 3, "t").unwrap(), 3).unwrap(), 0);
+    assert_eq!(
+        t_value_points(PointsView::unit_cube(&p.data, 3, "t").unwrap(), 3).unwrap(),
+        0
+    );
     // The same matrix twice: the first rows coincide, so t = m − 1.
-    let id: Vec<Vec<u32>> = (0..m).map(|r| (0..m).map(|c| (r == c) as u32).collect()).collect();
+    let id: Vec<Vec<u32>> = (0..m)
+        .map(|r| (0..m).map(|c| (r == c) as u32).collect())
+        .collect();
     assert_eq!(t_value(2, &vec![id.clone(), id], m).unwrap(), m - 1);
 }
 

@@ -75,6 +75,11 @@ def _build(args: argparse.Namespace) -> Any:
         "alpha": args.alpha,
         "centered": args.centered or None,
         "matrices": _load_matrices(args.matrices) if args.matrices else None,
+        "rho": args.rho,
+        "radius": args.radius,
+        "method": args.method,
+        "candidates": args.candidates,
+        "toroidal": args.toroidal or None,
     }
     for pname, p in params.items():
         if pname in ("self", "rng"):
@@ -88,7 +93,8 @@ def _build(args: argparse.Namespace) -> Any:
             kwargs[pname] = value
     unused = [
         k
-        for k in ("scramble", "order", "base", "bases", "korobov", "generating_vector", "alpha", "matrices")
+        for k in ("scramble", "order", "base", "bases", "korobov", "generating_vector", "alpha", "matrices",
+                  "rho", "radius", "method", "candidates")
         if getattr(args, k) is not None and k not in params and not (k == "scramble" and "randomize" in params)
     ]
     if unused:
@@ -297,6 +303,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--alpha", type=_floats, default=None, help="comma-separated α (kronecker)")
     p.add_argument("--centered", action="store_true", help="centred strata (latin_hypercube)")
     p.add_argument("--matrices", default=None, help="generator matrices file (.npy of shape (dim, rows, cols), or .dat)")
+    p.add_argument("--rho", type=float, default=None, help="relative radius ρ in (0, 1] (poisson_disk, default 0.75)")
+    p.add_argument("--radius", type=float, default=None, help="absolute minimum distance (poisson_disk)")
+    p.add_argument("--method", default=None, help="bridson or dart_throwing (poisson_disk)")
+    p.add_argument("--candidates", type=int, default=None, help="Bridson candidates per active point (poisson_disk, 30)")
+    p.add_argument("--toroidal", action="store_true", help="distances on the torus (poisson_disk)")
     p.add_argument("-o", "--output", required=True, help="output file; the extension picks the format")
     p.set_defaults(func=_cmd_sample)
 

@@ -107,7 +107,10 @@ impl Sub for Dd {
     type Output = Dd;
     #[inline(always)]
     fn sub(self, o: Dd) -> Dd {
-        self + Dd { hi: -o.hi, lo: -o.lo }
+        self + Dd {
+            hi: -o.hi,
+            lo: -o.lo,
+        }
     }
 }
 

@@ -87,10 +87,16 @@ impl Family {
     /// # Errors
     /// An unknown name (the message lists the names).
     pub fn parse(name: &str) -> Result<Family, Error> {
-        Family::ALL.into_iter().find(|f| f.name() == name).ok_or_else(|| {
-            let names: Vec<_> = Family::ALL.iter().map(|f| f.name()).collect();
-            Error::param("family", format!("{name:?} is not one of {}", names.join(", ")))
-        })
+        Family::ALL
+            .into_iter()
+            .find(|f| f.name() == name)
+            .ok_or_else(|| {
+                let names: Vec<_> = Family::ALL.iter().map(|f| f.name()).collect();
+                Error::param(
+                    "family",
+                    format!("{name:?} is not one of {}", names.join(", ")),
+                )
+            })
     }
 
     fn dims(self) -> (usize, usize) {
@@ -109,13 +115,27 @@ pub const HEAVISIDE_MAX_DIM: usize = 12;
 ///
 /// # Errors
 /// A dimension the family does not support, or `count` outside 1..=100000.
-pub fn family(family: Family, dim: usize, count: usize, seed: Seed) -> Result<Vec<Box<dyn Integrand>>, Error> {
+pub fn family(
+    family: Family,
+    dim: usize,
+    count: usize,
+    seed: Seed,
+) -> Result<Vec<Box<dyn Integrand>>, Error> {
     let (lo, hi) = family.dims();
     if !(lo..=hi).contains(&dim) {
-        return Err(Error::param("dim", format!("the {} family supports dim {lo}..={hi}, got {dim}", family.name())));
+        return Err(Error::param(
+            "dim",
+            format!(
+                "the {} family supports dim {lo}..={hi}, got {dim}",
+                family.name()
+            ),
+        ));
     }
     if !(1..=100_000).contains(&count) {
-        return Err(Error::param("count", format!("{count} integrands is outside 1..=100000")));
+        return Err(Error::param(
+            "count",
+            format!("{count} integrands is outside 1..=100000"),
+        ));
     }
     Ok((0..count as u64)
         .into_par_iter()
@@ -141,10 +161,20 @@ pub fn family(family: Family, dim: usize, count: usize, seed: Seed) -> Result<Ve
 ///
 /// # Errors
 /// Bad points or a dimension mismatch.
-pub fn estimate(points: PointsView<'_>, integrands: &[Box<dyn Integrand>]) -> Result<Vec<f64>, Error> {
+pub fn estimate(
+    points: PointsView<'_>,
+    integrands: &[Box<dyn Integrand>],
+) -> Result<Vec<f64>, Error> {
     points.check_unit_cube("integration")?;
     if let Some(f) = integrands.iter().find(|f| f.dim() != points.dim) {
-        return Err(Error::param("points", format!("integrand of dim {} got points of dim {}", f.dim(), points.dim)));
+        return Err(Error::param(
+            "points",
+            format!(
+                "integrand of dim {} got points of dim {}",
+                f.dim(),
+                points.dim
+            ),
+        ));
     }
     let n = points.n() as f64;
     Ok(integrands
@@ -269,7 +299,11 @@ fn uniform_sum_cdf(a: &[f64], t: f64) -> f64 {
         }
         if s > 0.0 {
             let term = s.powi(d as i32);
-            acc.add_f64(if mask.count_ones() % 2 == 1 { -term } else { term });
+            acc.add_f64(if mask.count_ones() % 2 == 1 {
+                -term
+            } else {
+                term
+            });
         }
     }
     let mut denom = 1.0;
@@ -284,18 +318,27 @@ impl Integrand for Heaviside {
         self.w.len()
     }
     fn eval(&self, x: &[f64]) -> f64 {
-        let s: f64 = x.iter().zip(&self.c).zip(&self.w).map(|((&xk, &ck), &wk)| wk * (xk - ck)).sum();
+        let s: f64 = x
+            .iter()
+            .zip(&self.c)
+            .zip(&self.w)
+            .map(|((&xk, &ck), &wk)| wk * (xk - ck))
+            .sum();
         (s >= 0.0) as u8 as f64
     }
     fn exact(&self) -> f64 {
         // w·x ≥ w·c; substitute x_k → 1 − x_k where w_k < 0 so every weight is positive.
         let mut shift = 0.0;
-        let a: Vec<f64> = self.w.iter().map(|&w| {
-            if w < 0.0 {
-                shift += w;
-            }
-            w.abs()
-        }).collect();
+        let a: Vec<f64> = self
+            .w
+            .iter()
+            .map(|&w| {
+                if w < 0.0 {
+                    shift += w;
+                }
+                w.abs()
+            })
+            .collect();
         let t: f64 = self.w.iter().zip(&self.c).map(|(w, c)| w * c).sum::<f64>() - shift;
         1.0 - uniform_sum_cdf(&a, t)
     }
@@ -312,7 +355,10 @@ pub struct Oscillatory {
 
 impl Oscillatory {
     fn random(dim: usize, u: &mut impl FnMut() -> f64) -> Self {
-        Oscillatory { u: u(), a: (0..dim).map(|_| 5.0 * u()).collect() }
+        Oscillatory {
+            u: u(),
+            a: (0..dim).map(|_| 5.0 * u()).collect(),
+        }
     }
 }
 
@@ -329,7 +375,11 @@ impl Integrand for Oscillatory {
         let mut mag = 1.0;
         for &a in &self.a {
             phase += a / 2.0;
-            mag *= if a.abs() < 1e-8 { 1.0 } else { (a / 2.0).sin() / (a / 2.0) };
+            mag *= if a.abs() < 1e-8 {
+                1.0
+            } else {
+                (a / 2.0).sin() / (a / 2.0)
+            };
         }
         mag * phase.cos()
     }
@@ -347,7 +397,10 @@ pub struct ProductPeak {
 impl ProductPeak {
     fn random(dim: usize, u: &mut impl FnMut() -> f64) -> Self {
         let uu = (0..dim).map(|_| u()).collect();
-        ProductPeak { u: uu, a: (0..dim).map(|_| 1.0 + 9.0 * u()).collect() }
+        ProductPeak {
+            u: uu,
+            a: (0..dim).map(|_| 1.0 + 9.0 * u()).collect(),
+        }
     }
 }
 
@@ -356,10 +409,18 @@ impl Integrand for ProductPeak {
         self.u.len()
     }
     fn eval(&self, x: &[f64]) -> f64 {
-        x.iter().zip(&self.u).zip(&self.a).map(|((&x, &u), &a)| 1.0 / (1.0 / (a * a) + (x - u).powi(2))).product()
+        x.iter()
+            .zip(&self.u)
+            .zip(&self.a)
+            .map(|((&x, &u), &a)| 1.0 / (1.0 / (a * a) + (x - u).powi(2)))
+            .product()
     }
     fn exact(&self) -> f64 {
-        self.u.iter().zip(&self.a).map(|(&u, &a)| a * ((a * (1.0 - u)).atan() + (a * u).atan())).product()
+        self.u
+            .iter()
+            .zip(&self.a)
+            .map(|(&u, &a)| a * ((a * (1.0 - u)).atan() + (a * u).atan()))
+            .product()
     }
 }
 
@@ -372,7 +433,11 @@ pub struct Polynomial {
 
 impl Polynomial {
     fn random(dim: usize, u: &mut impl FnMut() -> f64) -> Self {
-        Polynomial { c: (0..dim).map(|_| [1.0 + u(), 2.0 * u() - 1.0, 2.0 * u() - 1.0, 2.0 * u() - 1.0]).collect() }
+        Polynomial {
+            c: (0..dim)
+                .map(|_| [1.0 + u(), 2.0 * u() - 1.0, 2.0 * u() - 1.0, 2.0 * u() - 1.0])
+                .collect(),
+        }
     }
 }
 
@@ -381,10 +446,16 @@ impl Integrand for Polynomial {
         self.c.len()
     }
     fn eval(&self, x: &[f64]) -> f64 {
-        x.iter().zip(&self.c).map(|(&x, c)| c[0] + x * (c[1] + x * (c[2] + x * c[3]))).product()
+        x.iter()
+            .zip(&self.c)
+            .map(|(&x, c)| c[0] + x * (c[1] + x * (c[2] + x * c[3])))
+            .product()
     }
     fn exact(&self) -> f64 {
-        self.c.iter().map(|c| c[0] + c[1] / 2.0 + c[2] / 3.0 + c[3] / 4.0).product()
+        self.c
+            .iter()
+            .map(|c| c[0] + c[1] / 2.0 + c[2] / 3.0 + c[3] / 4.0)
+            .product()
     }
 }
 
@@ -450,7 +521,11 @@ impl Disk {
         for seg in br.windows(2) {
             let (a, b) = (seg[0], seg[1]);
             let (m, half) = ((a + b) / 2.0, (b - a) / 2.0);
-            area += gx.iter().zip(&gw).map(|(&x, &w)| w * half * chord(m + half * x)).sum::<f64>();
+            area += gx
+                .iter()
+                .zip(&gw)
+                .map(|(&x, &w)| w * half * chord(m + half * x))
+                .sum::<f64>();
         }
         Disk { c, r, exact: area }
     }
@@ -510,10 +585,12 @@ pub fn cubature_2d(f: &(dyn Fn(f64, f64) -> f64 + Sync), tol: f64) -> f64 {
             .par_iter()
             .flat_map_iter(|&(_, _, x0, y0, h)| {
                 let h2 = h / 2.0;
-                [(x0, y0), (x0 + h2, y0), (x0, y0 + h2), (x0 + h2, y0 + h2)].into_iter().map(move |(a, b)| {
-                    let (v, e) = cell(a, b, h2);
-                    (e, v, a, b, h2)
-                })
+                [(x0, y0), (x0 + h2, y0), (x0, y0 + h2), (x0 + h2, y0 + h2)]
+                    .into_iter()
+                    .map(move |(a, b)| {
+                        let (v, e) = cell(a, b, h2);
+                        (e, v, a, b, h2)
+                    })
             })
             .collect();
         cells.extend(new);
@@ -604,7 +681,15 @@ impl GaussianMixture {
                 let (c, s) = (t.cos(), t.sin());
                 // Σ⁻¹ = R diag(1/s1², 1/s2²) Rᵀ.
                 let (i1, i2) = (1.0 / (s1 * s1), 1.0 / (s2 * s2));
-                (w, m, [c * c * i1 + s * s * i2, c * s * (i1 - i2), s * s * i1 + c * c * i2])
+                (
+                    w,
+                    m,
+                    [
+                        c * c * i1 + s * s * i2,
+                        c * s * (i1 - i2),
+                        s * s * i1 + c * c * i2,
+                    ],
+                )
             })
             .collect();
         let p2 = parts.clone();

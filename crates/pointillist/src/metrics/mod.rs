@@ -6,8 +6,8 @@
 
 pub mod accurate;
 pub mod discrepancy;
-pub mod net;
+pub mod integration;
 pub mod neighbors;
+pub mod net;
 pub mod pair_correlation;
 pub mod spectrum;
-pub mod integration;

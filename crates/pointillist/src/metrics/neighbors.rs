@@ -24,7 +24,10 @@ pub(crate) fn delta(a: f64, b: f64, toroidal: bool) -> f64 {
 /// Squared distance between two points.
 #[inline(always)]
 pub(crate) fn dist2(p: &[f64], q: &[f64], toroidal: bool) -> f64 {
-    p.iter().zip(q).map(|(&a, &b)| delta(a, b, toroidal).powi(2)).sum()
+    p.iter()
+        .zip(q)
+        .map(|(&a, &b)| delta(a, b, toroidal).powi(2))
+        .sum()
 }
 
 /// A uniform grid of `g^d` cells over the unit cube (d ≤ 3): points sorted
@@ -42,7 +45,9 @@ impl CellGrid {
         let dim = points.dim;
         let cells = g.pow(dim as u32);
         let cell_of = |p: &[f64]| -> usize {
-            p.iter().fold(0usize, |acc, &x| acc * g + ((x * g as f64) as usize).min(g - 1))
+            p.iter().fold(0usize, |acc, &x| {
+                acc * g + ((x * g as f64) as usize).min(g - 1)
+            })
         };
         let mut start = vec![0u32; cells + 1];
         let ids: Vec<usize> = points.data.chunks_exact(dim).map(cell_of).collect();
@@ -58,7 +63,12 @@ impl CellGrid {
             order[fill[c] as usize] = i as u32;
             fill[c] += 1;
         }
-        CellGrid { g, dim, start, order }
+        CellGrid {
+            g,
+            dim,
+            start,
+            order,
+        }
     }
 
     /// Cell coordinates of cell index `c`.
@@ -107,29 +117,47 @@ pub struct NearestNeighbors {
 ///
 /// # Errors
 /// Bad points or fewer than two points.
-pub fn nearest_neighbors(points: PointsView<'_>, toroidal: bool) -> Result<NearestNeighbors, Error> {
+pub fn nearest_neighbors(
+    points: PointsView<'_>,
+    toroidal: bool,
+) -> Result<NearestNeighbors, Error> {
     points.check_unit_cube("nearest neighbours")?;
     let (n, dim) = (points.n(), points.dim);
     if n < 2 {
-        return Err(Error::param("points", "nearest neighbours need at least 2 points"));
+        return Err(Error::param(
+            "points",
+            "nearest neighbours need at least 2 points",
+        ));
     }
     let distances: Vec<f64> = if dim <= 3 && n >= 64 {
         let g = ((n as f64 / 2.0).powf(1.0 / dim as f64) as usize).max(1);
         let grid = CellGrid::new(points, g);
-        (0..n).into_par_iter().map(|i| nn_grid(points, &grid, i, toroidal)).collect()
+        (0..n)
+            .into_par_iter()
+            .map(|i| nn_grid(points, &grid, i, toroidal))
+            .collect()
     } else {
         (0..n)
             .into_par_iter()
             .map(|i| {
                 let p = points.point(i);
-                (0..n).filter(|&j| j != i).map(|j| dist2(p, points.point(j), toroidal)).fold(f64::INFINITY, f64::min).sqrt()
+                (0..n)
+                    .filter(|&j| j != i)
+                    .map(|j| dist2(p, points.point(j), toroidal))
+                    .fold(f64::INFINITY, f64::min)
+                    .sqrt()
             })
             .collect()
     };
     let min = distances.iter().copied().fold(f64::INFINITY, f64::min);
     let mean = distances.iter().sum::<f64>() / n as f64;
     let var = distances.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / n as f64;
-    Ok(NearestNeighbors { distances, min, mean, std: var.sqrt() })
+    Ok(NearestNeighbors {
+        distances,
+        min,
+        mean,
+        std: var.sqrt(),
+    })
 }
 
 /// Ring-by-ring search of the grid around point `i`.
@@ -138,7 +166,10 @@ fn nn_grid(points: PointsView<'_>, grid: &CellGrid, i: usize, toroidal: bool) ->
     let p = points.point(i);
     let g = grid.g as i64;
     let h = 1.0 / grid.g as f64;
-    let home: Vec<i64> = p.iter().map(|&x| ((x * grid.g as f64) as i64).min(g - 1)).collect();
+    let home: Vec<i64> = p
+        .iter()
+        .map(|&x| ((x * grid.g as f64) as i64).min(g - 1))
+        .collect();
     let mut best = f64::INFINITY;
     let max_ring = if toroidal { g / 2 + 1 } else { g };
     for r in 0..=max_ring {
@@ -186,13 +217,13 @@ fn nn_grid(points: PointsView<'_>, grid: &CellGrid, i: usize, toroidal: bool) ->
 /// Densest known packing density η_d in dimensions 1–8 (Conway, Sloane 1999, Table 1.2).
 const PACKING_DENSITY: [f64; 8] = [
     1.0,
-    0.906_899_682_117_108_9,  // π/(2√3)
-    0.740_480_489_693_061,    // π/(3√2)
-    0.616_850_275_068_084_9,  // π²/16
-    0.465_257_613_309_258_6,  // π²/(15√2)
-    0.372_947_545_582_064_9,  // π³/(48√3)
-    0.295_297_873_145_712_3,  // π³/105
-    0.253_669_507_901_048,    // π⁴/384
+    0.906_899_682_117_108_9, // π/(2√3)
+    0.740_480_489_693_061,   // π/(3√2)
+    0.616_850_275_068_084_9, // π²/16
+    0.465_257_613_309_258_6, // π²/(15√2)
+    0.372_947_545_582_064_9, // π³/(48√3)
+    0.295_297_873_145_712_3, // π³/105
+    0.253_669_507_901_048,   // π⁴/384
 ];
 
 /// The largest radius `r_max` of `n` equal non-overlapping balls at the
@@ -204,8 +235,12 @@ const PACKING_DENSITY: [f64; 8] = [
 /// `dim` outside 1..=8 or `n` = 0.
 pub fn packing_radius(n: usize, dim: usize) -> Result<f64, Error> {
     if !(1..=8).contains(&dim) || n == 0 {
-        return Err(Error::param("dim", format!("packing radius is tabulated for dim 1..=8 and n >= 1, got dim {dim}, n {n}")));
+        return Err(Error::param(
+            "dim",
+            format!("packing radius is tabulated for dim 1..=8 and n >= 1, got dim {dim}, n {n}"),
+        ));
     }
-    let unit_ball = std::f64::consts::PI.powf(dim as f64 / 2.0) / libm::tgamma(dim as f64 / 2.0 + 1.0);
+    let unit_ball =
+        std::f64::consts::PI.powf(dim as f64 / 2.0) / libm::tgamma(dim as f64 / 2.0 + 1.0);
     Ok((PACKING_DENSITY[dim - 1] / (n as f64 * unit_ball)).powf(1.0 / dim as f64))
 }

@@ -23,7 +23,10 @@ pub type Matrices = Vec<Vec<Vec<u32>>>;
 
 fn check(base: u32, matrices: &Matrices, m: usize) -> Result<(), Error> {
     if base < 2 || !is_prime(base as u64) || base >= 1 << 15 {
-        return Err(Error::param("base", format!("{base} is not a prime below 32768")));
+        return Err(Error::param(
+            "base",
+            format!("{base} is not a prime below 32768"),
+        ));
     }
     if matrices.is_empty() {
         return Err(Error::param("matrices", "need at least one coordinate"));
@@ -36,11 +39,17 @@ fn check(base: u32, matrices: &Matrices, m: usize) -> Result<(), Error> {
             if row.len() < m {
                 return Err(Error::param(
                     "matrices",
-                    format!("coordinate {j} has a row of {} columns, fewer than m = {m}", row.len()),
+                    format!(
+                        "coordinate {j} has a row of {} columns, fewer than m = {m}",
+                        row.len()
+                    ),
                 ));
             }
             if let Some(v) = row.iter().find(|&&v| v >= base) {
-                return Err(Error::param("matrices", format!("entry {v} is not a digit of base {base}")));
+                return Err(Error::param(
+                    "matrices",
+                    format!("entry {v} is not a digit of base {base}"),
+                ));
             }
         }
     }
@@ -49,7 +58,9 @@ fn check(base: u32, matrices: &Matrices, m: usize) -> Result<(), Error> {
 
 /// Row `r` of matrix `mat` truncated to `m` columns (a zero row past the end).
 fn row(mat: &[Vec<u32>], r: usize, m: usize) -> Vec<u32> {
-    mat.get(r).map(|v| v[..m].to_vec()).unwrap_or_else(|| vec![0; m])
+    mat.get(r)
+        .map(|v| v[..m].to_vec())
+        .unwrap_or_else(|| vec![0; m])
 }
 
 /// An echelon basis over GF(b): rows with distinct pivots.
@@ -72,7 +83,9 @@ impl Basis {
                 }
             }
         }
-        let Some(p) = v.iter().position(|&x| x != 0) else { return false };
+        let Some(p) = v.iter().position(|&x| x != 0) else {
+            return false;
+        };
         let inv = inverse(v[p], b);
         for x in v.iter_mut() {
             *x = *x * inv % b;
@@ -130,7 +143,10 @@ fn all_independent(mats: &Matrices, m: usize, j: usize, k: usize, basis: &Basis)
 /// A non-prime base, digits ≥ base, rows shorter than `m`, or no coordinates.
 pub fn t_value(base: u32, matrices: &Matrices, m: usize) -> Result<usize, Error> {
     check(base, matrices, m)?;
-    let empty = Basis { base, rows: Vec::new() };
+    let empty = Basis {
+        base,
+        rows: Vec::new(),
+    };
     let mut strength = 0;
     while strength < m && all_independent(matrices, m, 0, strength + 1, &empty) {
         strength += 1;
@@ -151,7 +167,11 @@ pub fn t_value_pairs(base: u32, matrices: &Matrices, m: usize) -> Result<Vec<Vec
     let ts: Vec<usize> = pairs
         .par_iter()
         .map(|&(j, l)| {
-            let sub: Matrices = if j == l { vec![matrices[j].clone()] } else { vec![matrices[j].clone(), matrices[l].clone()] };
+            let sub: Matrices = if j == l {
+                vec![matrices[j].clone()]
+            } else {
+                vec![matrices[j].clone(), matrices[l].clone()]
+            };
             t_value(base, &sub, m).expect("checked above")
         })
         .collect();
@@ -171,7 +191,11 @@ fn digits(x: f64, bq: u128) -> u128 {
     }
     let bits = x.to_bits();
     let exp = ((bits >> 52) & 0x7FF) as i64;
-    let (mant, e) = if exp == 0 { (bits & ((1 << 52) - 1), -1074) } else { ((bits & ((1 << 52) - 1)) | (1 << 52), exp - 1075) };
+    let (mant, e) = if exp == 0 {
+        (bits & ((1 << 52) - 1), -1074)
+    } else {
+        ((bits & ((1 << 52) - 1)) | (1 << 52), exp - 1075)
+    };
     // x = mant · 2^e with e < 0 for x < 1.
     let shift = (-e) as u32;
     let prod = mant as u128 * bq;
@@ -194,7 +218,10 @@ pub fn t_value_points(points: PointsView<'_>, base: u32) -> Result<usize, Error>
         return Err(Error::param("base", format!("{base} is not a prime")));
     }
     if points.data.contains(&1.0) {
-        return Err(Error::param("points", "the t-value needs points in [0, 1); a coordinate is 1.0"));
+        return Err(Error::param(
+            "points",
+            "the t-value needs points in [0, 1); a coordinate is 1.0",
+        ));
     }
     let (n, s) = (points.n(), points.dim);
     let mut m = 0usize;
@@ -204,7 +231,10 @@ pub fn t_value_points(points: PointsView<'_>, base: u32) -> Result<usize, Error>
         m += 1;
     }
     if p != n {
-        return Err(Error::param("points", format!("{n} points is not a power of the base {base}")));
+        return Err(Error::param(
+            "points",
+            format!("{n} points is not a power of the base {base}"),
+        ));
     }
     // Integer digits. Base 2: floor(x·2^m) from the binary representation,
     // exact for any double. Other bases: x is first rounded to the nearest
@@ -217,12 +247,19 @@ pub fn t_value_points(points: PointsView<'_>, base: u32) -> Result<usize, Error>
     } else {
         let q = (45.0 / (base as f64).log2()).floor() as u32;
         if (m as u32) > q {
-            return Err(Error::param("points", format!("{base}^{m} points need more than the {q} exact digits available")));
+            return Err(Error::param(
+                "points",
+                format!("{base}^{m} points need more than the {q} exact digits available"),
+            ));
         }
         let bq = (base as f64).powi(q as i32);
         let cut = (base as u128).pow(q - m as u32);
         let top = (base as u128).pow(q) - 1;
-        points.data.iter().map(|&x| ((x * bq).round() as u128).min(top) / cut).collect()
+        points
+            .data
+            .iter()
+            .map(|&x| ((x * bq).round() as u128).min(top) / cut)
+            .collect()
     };
     let pow: Vec<u128> = (0..=m).map(|q| (base as u128).pow(q as u32)).collect();
     let is_net = |k: usize| -> bool {

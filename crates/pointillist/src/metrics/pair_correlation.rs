@@ -41,7 +41,13 @@ impl PcfConfig {
     /// spacing `δ = n^{-1/d}`: `r_max = 2.5 δ`, `σ = 0.05 δ`, 100 bins.
     pub fn for_points(n: usize, dim: usize) -> PcfConfig {
         let spacing = (n.max(1) as f64).powf(-1.0 / dim.max(1) as f64);
-        PcfConfig { r_min: 0.0, r_max: 2.5 * spacing, bins: 100, sigma: 0.05 * spacing, toroidal: true }
+        PcfConfig {
+            r_min: 0.0,
+            r_max: 2.5 * spacing,
+            bins: 100,
+            sigma: 0.05 * spacing,
+            toroidal: true,
+        }
     }
 }
 
@@ -63,28 +69,52 @@ fn sphere_area(dim: usize) -> f64 {
 /// # Errors
 /// Bad points, fewer than 2 points in a set, `r_min ≥ r_max`, `σ ≤ 0`,
 /// `bins = 0`, or (toroidal) `r_max + 5σ > 1/2`.
-pub fn pair_correlation(sets: &[PointsView<'_>], cfg: &PcfConfig) -> Result<PairCorrelation, Error> {
+pub fn pair_correlation(
+    sets: &[PointsView<'_>],
+    cfg: &PcfConfig,
+) -> Result<PairCorrelation, Error> {
     if sets.is_empty() {
         return Err(Error::param("points", "need at least one point set"));
     }
     for s in sets {
         s.check_unit_cube("pair correlation")?;
         if s.n() < 2 {
-            return Err(Error::param("points", "the pair correlation needs at least 2 points per set"));
+            return Err(Error::param(
+                "points",
+                "the pair correlation needs at least 2 points per set",
+            ));
         }
         if s.dim != sets[0].dim {
-            return Err(Error::param("points", format!("sets of dim {} and {} cannot be averaged", sets[0].dim, s.dim)));
+            return Err(Error::param(
+                "points",
+                format!(
+                    "sets of dim {} and {} cannot be averaged",
+                    sets[0].dim, s.dim
+                ),
+            ));
         }
     }
     let dim = sets[0].dim;
     if !(cfg.sigma > 0.0 && cfg.sigma.is_finite()) {
-        return Err(Error::param("sigma", format!("{} is not a positive kernel width", cfg.sigma)));
+        return Err(Error::param(
+            "sigma",
+            format!("{} is not a positive kernel width", cfg.sigma),
+        ));
     }
     if !(cfg.r_min >= 0.0 && cfg.r_max > cfg.r_min && cfg.r_max.is_finite()) {
-        return Err(Error::param("r_max", format!("need 0 <= r_min < r_max, got r_min {} and r_max {}", cfg.r_min, cfg.r_max)));
+        return Err(Error::param(
+            "r_max",
+            format!(
+                "need 0 <= r_min < r_max, got r_min {} and r_max {}",
+                cfg.r_min, cfg.r_max
+            ),
+        ));
     }
     if cfg.bins == 0 || cfg.bins > 1_000_000 {
-        return Err(Error::param("bins", format!("{} is outside 1..=1000000", cfg.bins)));
+        return Err(Error::param(
+            "bins",
+            format!("{} is outside 1..=1000000", cfg.bins),
+        ));
     }
     let reach = cfg.r_max + 5.0 * cfg.sigma;
     if cfg.toroidal && reach > 0.5 {
@@ -94,7 +124,9 @@ pub fn pair_correlation(sets: &[PointsView<'_>], cfg: &PcfConfig) -> Result<Pair
         ));
     }
     let width = (cfg.r_max - cfg.r_min) / cfg.bins as f64;
-    let radii: Vec<f64> = (0..cfg.bins).map(|b| cfg.r_min + (b as f64 + 0.5) * width).collect();
+    let radii: Vec<f64> = (0..cfg.bins)
+        .map(|b| cfg.r_min + (b as f64 + 0.5) * width)
+        .collect();
     let mut sum = vec![0.0; cfg.bins];
     for s in sets {
         let hist = pair_histogram(*s, cfg, &radii, width, reach);
@@ -120,7 +152,11 @@ pub fn pair_correlation(sets: &[PointsView<'_>], cfg: &PcfConfig) -> Result<Pair
                 .zip(&gw)
                 .map(|(&t, &w)| {
                     let s = c + half * t;
-                    w * half * norm * (-(r - s).powi(2) / (2.0 * cfg.sigma * cfg.sigma)).exp() * omega * s.powi(dim as i32 - 1)
+                    w * half
+                        * norm
+                        * (-(r - s).powi(2) / (2.0 * cfg.sigma * cfg.sigma)).exp()
+                        * omega
+                        * s.powi(dim as i32 - 1)
                 })
                 .sum();
             h / sets.len() as f64 / area
@@ -130,7 +166,13 @@ pub fn pair_correlation(sets: &[PointsView<'_>], cfg: &PcfConfig) -> Result<Pair
 }
 
 /// Σ over unordered pairs within `reach` of w_ij k_σ(r_b − d_ij), per bin.
-fn pair_histogram(points: PointsView<'_>, cfg: &PcfConfig, radii: &[f64], width: f64, reach: f64) -> Vec<f64> {
+fn pair_histogram(
+    points: PointsView<'_>,
+    cfg: &PcfConfig,
+    radii: &[f64],
+    width: f64,
+    reach: f64,
+) -> Vec<f64> {
     let (n, dim) = (points.n(), points.dim);
     let bins = radii.len();
     let sigma = cfg.sigma;
@@ -153,8 +195,11 @@ fn pair_histogram(points: PointsView<'_>, cfg: &PcfConfig, radii: &[f64], width:
         let d = d2.sqrt();
         let weight = norm / w;
         // Bins whose centre is within 5σ of d.
-        let lo = (((d - 5.0 * sigma - cfg.r_min) / width - 0.5).ceil().max(0.0)) as usize;
-        let hi = ((((d + 5.0 * sigma - cfg.r_min) / width - 0.5).floor()) as i64).min(bins as i64 - 1);
+        let lo = (((d - 5.0 * sigma - cfg.r_min) / width - 0.5)
+            .ceil()
+            .max(0.0)) as usize;
+        let hi =
+            ((((d + 5.0 * sigma - cfg.r_min) / width - 0.5).floor()) as i64).min(bins as i64 - 1);
         if hi < lo as i64 {
             return;
         }
@@ -186,7 +231,9 @@ fn pair_histogram(points: PointsView<'_>, cfg: &PcfConfig, radii: &[f64], width:
             )
             .reduce(|| vec![0.0; bins], add_vec);
     }
-    let g = ((1.0 / reach).floor() as usize).min(((n as f64).powf(1.0 / dim as f64) as usize).max(3)).max(3);
+    let g = ((1.0 / reach).floor() as usize)
+        .min(((n as f64).powf(1.0 / dim as f64) as usize).max(3))
+        .max(3);
     let grid = CellGrid::new(points, g);
     // Half of the 3^d neighbour offsets (lexicographically positive) plus the cell itself.
     let offsets: Vec<[i64; 3]> = {
@@ -210,7 +257,9 @@ fn pair_histogram(points: PointsView<'_>, cfg: &PcfConfig, radii: &[f64], width:
         .fold(
             || vec![0.0; bins],
             |mut hist, c| {
-                let here = grid.cell(&grid.coords(c).map(|v| v as i64), false).expect("in range");
+                let here = grid
+                    .cell(&grid.coords(c).map(|v| v as i64), false)
+                    .expect("in range");
                 for (a, &i) in here.iter().enumerate() {
                     let p = points.point(i as usize);
                     for &j in &here[a + 1..] {
@@ -219,7 +268,11 @@ fn pair_histogram(points: PointsView<'_>, cfg: &PcfConfig, radii: &[f64], width:
                 }
                 let at = grid.coords(c);
                 for o in &offsets {
-                    let nb = [at[0] as i64 + o[0], at[1] as i64 + o[1], at[2] as i64 + o[2]];
+                    let nb = [
+                        at[0] as i64 + o[0],
+                        at[1] as i64 + o[1],
+                        at[2] as i64 + o[2],
+                    ];
                     if let Some(other) = grid.cell(&nb, cfg.toroidal) {
                         for &i in here {
                             let p = points.point(i as usize);

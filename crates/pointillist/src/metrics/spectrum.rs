@@ -47,7 +47,10 @@ pub struct SpectrumConfig {
 
 impl Default for SpectrumConfig {
     fn default() -> Self {
-        SpectrumConfig { resolution: 256, method: SpectrumMethod::Auto }
+        SpectrumConfig {
+            resolution: 256,
+            method: SpectrumMethod::Auto,
+        }
     }
 }
 
@@ -87,14 +90,25 @@ fn check_config(dim: usize, cfg: &SpectrumConfig) -> Result<(), Error> {
         1 => 1 << 20,
         2 => 4096,
         3 => 256,
-        _ => return Err(Error::param("points", format!("spectra are computed for dim 1..=3, got {dim}"))),
+        _ => {
+            return Err(Error::param(
+                "points",
+                format!("spectra are computed for dim 1..=3, got {dim}"),
+            ))
+        }
     };
     if k < 2 || k % 2 != 0 || k > max {
-        return Err(Error::param("resolution", format!("{k} is not an even number in 2..={max} for dim {dim}")));
+        return Err(Error::param(
+            "resolution",
+            format!("{k} is not an even number in 2..={max} for dim {dim}"),
+        ));
     }
     if let SpectrumMethod::Nufft { tolerance } = cfg.method {
         if !(1e-14..=1e-1).contains(&tolerance) {
-            return Err(Error::param("tolerance", format!("{tolerance} is outside [1e-14, 1e-1]")));
+            return Err(Error::param(
+                "tolerance",
+                format!("{tolerance} is outside [1e-14, 1e-1]"),
+            ));
         }
     }
     Ok(())
@@ -112,7 +126,10 @@ pub fn power_spectrum(sets: &[PointsView<'_>], cfg: &SpectrumConfig) -> Result<S
     for s in sets {
         s.check_unit_cube("power spectrum")?;
         if s.dim != dim {
-            return Err(Error::param("points", format!("sets of dim {dim} and {} cannot be averaged", s.dim)));
+            return Err(Error::param(
+                "points",
+                format!("sets of dim {dim} and {} cannot be averaged", s.dim),
+            ));
         }
     }
     check_config(dim, cfg)?;
@@ -141,7 +158,12 @@ pub fn power_spectrum(sets: &[PointsView<'_>], cfg: &SpectrumConfig) -> Result<S
     // DC excluded.
     let centre: usize = (0..dim).fold(0, |acc, _| acc * k + k / 2);
     power[centre] = 0.0;
-    Ok(Spectrum { resolution: k, dim, power, realizations: sets.len() })
+    Ok(Spectrum {
+        resolution: k,
+        dim,
+        power,
+        realizations: sets.len(),
+    })
 }
 
 /// Fourier sums `F(k) = Σ_j e^{−2πi k·x_j}` on the centred grid, directly.
@@ -272,10 +294,12 @@ pub fn nufft_sums(points: PointsView<'_>, k: usize, tolerance: f64) -> Vec<Compl
     // Deconvolve: F(k) = (sqrt(π/τ))^d e^{|k|² τ} F_τ(k), F_τ = FFT / M_r^d.
     let scale = (PI / tau).sqrt() / mr as f64;
     let half = (k / 2) as i64;
-    let deconv: Vec<f64> = (0..k).map(|i| {
-        let f = (i as i64 - half) as f64;
-        scale * (f * f * tau).exp()
-    }).collect();
+    let deconv: Vec<f64> = (0..k)
+        .map(|i| {
+            let f = (i as i64 - half) as f64;
+            scale * (f * f * tau).exp()
+        })
+        .collect();
     let src = |i: usize| -> usize { ((i as i64 - half).rem_euclid(mr as i64)) as usize };
     let out_total = k.pow(dim as u32);
     let mut out = vec![Complex64::new(0.0, 0.0); out_total];
@@ -350,11 +374,20 @@ pub fn radial_profile(s: &Spectrum) -> RadialProfile {
             counts[b] += 1;
         }
     }
-    let mut out = RadialProfile { radii: vec![], mean: vec![], anisotropy: vec![], counts: vec![] };
+    let mut out = RadialProfile {
+        radii: vec![],
+        mean: vec![],
+        anisotropy: vec![],
+        counts: vec![],
+    };
     for b in 1..nb {
         let c = counts[b] as f64;
         let mean = sum[b] / c;
-        let var = if counts[b] > 1 { (sum2[b] - c * mean * mean).max(0.0) / (c - 1.0) } else { 0.0 };
+        let var = if counts[b] > 1 {
+            (sum2[b] - c * mean * mean).max(0.0) / (c - 1.0)
+        } else {
+            0.0
+        };
         out.radii.push(b as f64);
         out.mean.push(mean);
         out.anisotropy.push(10.0 * (var / (mean * mean)).log10());
@@ -387,23 +420,39 @@ pub enum RadialIntegrand {
 ///
 /// # Errors
 /// A spectrum that is not 2D, or a non-positive σ or radius.
-pub fn variance_prediction(spectrum: &Spectrum, n: usize, f: RadialIntegrand) -> Result<f64, Error> {
+pub fn variance_prediction(
+    spectrum: &Spectrum,
+    n: usize,
+    f: RadialIntegrand,
+) -> Result<f64, Error> {
     if spectrum.dim != 2 {
-        return Err(Error::param("spectrum", format!("the variance prediction is 2D, got a {}D spectrum", spectrum.dim)));
+        return Err(Error::param(
+            "spectrum",
+            format!(
+                "the variance prediction is 2D, got a {}D spectrum",
+                spectrum.dim
+            ),
+        ));
     }
     let ok = match f {
         RadialIntegrand::Gaussian { sigma } => sigma > 0.0,
         RadialIntegrand::Disk { radius } => radius > 0.0 && radius <= 0.5,
     };
     if !ok || n == 0 {
-        return Err(Error::param("integrand", format!("{f:?} needs sigma > 0 or 0 < radius <= 0.5, and n >= 1")));
+        return Err(Error::param(
+            "integrand",
+            format!("{f:?} needs sigma > 0 or 0 < radius <= 0.5, and n >= 1"),
+        ));
     }
     let fhat2 = |rho: f64| -> f64 {
         match f {
             RadialIntegrand::Gaussian { sigma } => {
-                (2.0 * PI * sigma * sigma).powi(2) * (-4.0 * PI * PI * sigma * sigma * rho * rho).exp()
+                (2.0 * PI * sigma * sigma).powi(2)
+                    * (-4.0 * PI * PI * sigma * sigma * rho * rho).exp()
             }
-            RadialIntegrand::Disk { radius } => (radius * libm::j1(2.0 * PI * radius * rho) / rho).powi(2),
+            RadialIntegrand::Disk { radius } => {
+                (radius * libm::j1(2.0 * PI * radius * rho) / rho).powi(2)
+            }
         }
     };
     let k = spectrum.resolution;

@@ -38,9 +38,12 @@ pub(crate) fn double_sum(points: PointsView<'_>, p: &Pieces, ax: [Axis; 2], refl
     let a0 = ax.map(|a| a.alpha + a.gamma * p.e);
     let s = ax.map(|a| a.gamma * p.s);
     let m = ax.map(|a| a.gamma * p.c);
-    let f: Vec<Vec<f64>> = (0..2).map(|k| x[k].iter().map(|&v| ax[k].gamma * (p.f)(v)).collect()).collect();
+    let f: Vec<Vec<f64>> = (0..2)
+        .map(|k| x[k].iter().map(|&v| ax[k].gamma * (p.f)(v)).collect())
+        .collect();
     // Basis φ = [1, F, x] per axis; c_k[p][q] are the coefficients of P_k.
-    let coef = |k: usize| -> [[f64; 3]; 3] { [[a0[k], 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, s[k]]] };
+    let coef =
+        |k: usize| -> [[f64; 3]; 3] { [[a0[k], 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, s[k]]] };
     let mut acc = [[Dd::ZERO; 3]; 3];
     let separable = a0.iter().chain(&s).any(|&c| c != 0.0) || f.iter().flatten().any(|&c| c != 0.0);
     for i in 0..if separable { n } else { 0 } {
@@ -65,18 +68,35 @@ pub(crate) fn double_sum(points: PointsView<'_>, p: &Pieces, ax: [Axis; 2], refl
                     if c1[p1][q1] == 0.0 {
                         continue;
                     }
-                    sep += (mom[p0][p1] * mom[q0][q1]).mul_f64(c0[p0][q0]).mul_f64(c1[p1][q1]);
+                    sep += (mom[p0][p1] * mom[q0][q1])
+                        .mul_f64(c0[p0][q0])
+                        .mul_f64(c1[p1][q1]);
                 }
             }
         }
     }
     let need1 = m[1] != 0.0 && separable;
-    let (order0, order1) = rayon::join(|| sort_order(&x[0]), || if need1 { sort_order(&x[1]) } else { Vec::new() });
+    let (order0, order1) = rayon::join(
+        || sort_order(&x[0]),
+        || if need1 { sort_order(&x[1]) } else { Vec::new() },
+    );
     let ((mp, pm), mm) = rayon::join(
         || {
             rayon::join(
-                || if m[0] == 0.0 || !separable { Dd::ZERO } else { min_times_sep(&order0, &x[0], &f[1], &x[1], a0[1], s[1]) },
-                || if !need1 { Dd::ZERO } else { min_times_sep(&order1, &x[1], &f[0], &x[0], a0[0], s[0]) },
+                || {
+                    if m[0] == 0.0 || !separable {
+                        Dd::ZERO
+                    } else {
+                        min_times_sep(&order0, &x[0], &f[1], &x[1], a0[1], s[1])
+                    }
+                },
+                || {
+                    if !need1 {
+                        Dd::ZERO
+                    } else {
+                        min_times_sep(&order1, &x[1], &f[0], &x[0], a0[0], s[0])
+                    }
+                },
             )
         },
         || {
@@ -130,7 +150,13 @@ fn min_times_sep(order: &[u32], u: &[f64], f: &[f64], v: &[f64], a0: f64, s: f64
 /// `Σ_{p<q} a_p · min(b_p, b_q)` for `a` ascending (the pairs start in
 /// `a`, `b`); the pairs end sorted by `b` in `a`, `b` (or in `ta`, `tb` when
 /// `into_tmp`). Merges alternate between the two buffers.
-fn min_min_pairs(a: &mut [f64], b: &mut [f64], ta: &mut [f64], tb: &mut [f64], into_tmp: bool) -> Dd {
+fn min_min_pairs(
+    a: &mut [f64],
+    b: &mut [f64],
+    ta: &mut [f64],
+    tb: &mut [f64],
+    into_tmp: bool,
+) -> Dd {
     let len = a.len();
     if len <= 32 {
         // Rows of ≤ 31 terms are summed plainly (their unbiased roundings
@@ -173,10 +199,17 @@ fn min_min_pairs(a: &mut [f64], b: &mut [f64], ta: &mut [f64], tb: &mut [f64], i
                 || min_min_pairs(ar, br, tar, tbr, !into_tmp),
             )
         } else {
-            (min_min_pairs(al, bl, tal, tbl, !into_tmp), min_min_pairs(ar, br, tar, tbr, !into_tmp))
+            (
+                min_min_pairs(al, bl, tal, tbl, !into_tmp),
+                min_min_pairs(ar, br, tar, tbr, !into_tmp),
+            )
         }
     };
-    let (sa, sb_, da, db) = if into_tmp { (&*a, &*b, ta, tb) } else { (&*ta, &*tb, a, b) };
+    let (sa, sb_, da, db) = if into_tmp {
+        (&*a, &*b, ta, tb)
+    } else {
+        (&*ta, &*tb, a, b)
+    };
     left + right + merge_cross(sa, sb_, mid, da, db)
 }
 

@@ -89,10 +89,16 @@ impl L2Kind {
     /// # Errors
     /// [`Error::Parameter`] listing the names.
     pub fn parse(name: &str) -> Result<L2Kind, Error> {
-        L2Kind::ALL.into_iter().find(|k| k.name() == name).ok_or_else(|| {
-            let names: Vec<_> = L2Kind::ALL.iter().map(|k| k.name()).collect();
-            Error::param("kind", format!("{name:?} is not one of {}", names.join(", ")))
-        })
+        L2Kind::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or_else(|| {
+                let names: Vec<_> = L2Kind::ALL.iter().map(|k| k.name()).collect();
+                Error::param(
+                    "kind",
+                    format!("{name:?} is not one of {}", names.join(", ")),
+                )
+            })
     }
 
     fn alpha(self, weighted: bool) -> f64 {
@@ -271,11 +277,17 @@ fn axes(kind: L2Kind, dim: usize, weights: Option<&[f64]>) -> Result<Vec<Axis>, 
             if w.len() != dim {
                 return Err(Error::param(
                     "weights",
-                    format!("got {} weights for {dim} coordinates; give one per coordinate", w.len()),
+                    format!(
+                        "got {} weights for {dim} coordinates; give one per coordinate",
+                        w.len()
+                    ),
                 ));
             }
             if let Some(g) = w.iter().find(|g| !(g.is_finite() && **g >= 0.0)) {
-                return Err(Error::param("weights", format!("{g} is not a finite weight >= 0")));
+                return Err(Error::param(
+                    "weights",
+                    format!("{g} is not a finite weight >= 0"),
+                ));
             }
             Ok(w.iter().map(|&gamma| Axis { alpha, gamma }).collect())
         }
@@ -321,7 +333,10 @@ pub fn l2_discrepancy_with(
     let use_fast = match method {
         Method::Auto => dim == 2,
         Method::Fast2d if dim != 2 => {
-            return Err(Error::param("method", format!("fast2d needs dim 2, got {dim}")))
+            return Err(Error::param(
+                "method",
+                format!("fast2d needs dim 2, got {dim}"),
+            ))
         }
         Method::Fast2d => true,
         Method::Direct => false,
@@ -339,7 +354,13 @@ pub fn l2_discrepancy_with(
         match kind {
             // 1 − max(x, y) = min(1 − x, 1 − y): only the dominance sum is left.
             L2Kind::L2Star | L2Kind::Generalized => {
-                let reflected = Pieces { e: 0.0, f: |_| 0.0, s: 0.0, c: 1.0, ..pieces(kind) };
+                let reflected = Pieces {
+                    e: 0.0,
+                    f: |_| 0.0,
+                    s: 0.0,
+                    c: 1.0,
+                    ..pieces(kind)
+                };
                 fast2d::double_sum(points, &reflected, [ax[0], ax[1]], true)
             }
             _ => fast2d::double_sum(points, &p, [ax[0], ax[1]], false),
@@ -357,7 +378,10 @@ pub fn l2_discrepancy_with(
     }
     // g_k(x) = C_k + γ_k r(x); when every C_k is an exact double the
     // per-point products are single roundings (unbiased) and the sum is compensated.
-    let consts: Vec<Dd> = ax.iter().map(|x| g0.mul_f64(x.gamma) + Dd::from(x.alpha)).collect();
+    let consts: Vec<Dd> = ax
+        .iter()
+        .map(|x| g0.mul_f64(x.gamma) + Dd::from(x.alpha))
+        .collect();
     let exact_consts = consts.iter().all(|c| c.lo == 0.0);
     let b: Dd = points
         .data
@@ -386,7 +410,8 @@ pub fn l2_discrepancy_with(
         })
         .sum();
     let nf = n as f64;
-    let sq = a - b.mul_f64(2.0 / nf) + Dd::from(double.hi / (nf * nf)) + Dd::from(double.lo / (nf * nf));
+    let sq =
+        a - b.mul_f64(2.0 / nf) + Dd::from(double.hi / (nf * nf)) + Dd::from(double.lo / (nf * nf));
     let mut squared = sq.value();
     if kind == L2Kind::Diaphony {
         let mut norm = Dd::from(1.0);
@@ -396,7 +421,10 @@ pub fn l2_discrepancy_with(
         let norm = (norm - Dd::from(1.0)).value();
         squared = if norm > 0.0 { squared / norm } else { 0.0 };
     }
-    Ok(L2Discrepancy { value: squared.max(0.0).sqrt(), squared })
+    Ok(L2Discrepancy {
+        value: squared.max(0.0).sqrt(),
+        squared,
+    })
 }
 
 /// `Σ_i Σ_j Π_k (α + γ_k κ(x_ik, x_jk))` by the direct O(n²·d) sum:
@@ -411,7 +439,11 @@ fn direct_double_sum(points: PointsView<'_>, kind: L2Kind, ax: &[Axis], cancel: 
             c.iter_mut().for_each(|v| *v = 1.0 - *v);
         }
         let kap = |x: f64, y: f64| if x < y { x } else { y };
-        return if plain { direct_with::<_, true>(&cols, kap, ax, cancel) } else { direct_with::<_, false>(&cols, kap, ax, cancel) };
+        return if plain {
+            direct_with::<_, true>(&cols, kap, ax, cancel)
+        } else {
+            direct_with::<_, false>(&cols, kap, ax, cancel)
+        };
     }
     with_kappa!(kind, |kap| if plain {
         direct_with::<_, true>(&cols, kap, ax, cancel)

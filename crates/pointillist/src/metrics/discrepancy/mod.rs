@@ -6,4 +6,6 @@ pub mod star;
 
 pub use l2::{l2_discrepancy, L2Discrepancy, L2Kind, Method};
 
-pub use star::{star_discrepancy, star_exact, star_lower_bound, star_upper_bound, StarDiscrepancy, StarOptions};
+pub use star::{
+    star_discrepancy, star_exact, star_lower_bound, star_upper_bound, StarDiscrepancy, StarOptions,
+};

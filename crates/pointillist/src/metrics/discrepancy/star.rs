@@ -40,7 +40,13 @@ pub struct StarOptions {
 
 impl Default for StarOptions {
     fn default() -> Self {
-        StarOptions { max_exact_work: 4e10, iterations: 20_000, restarts: 8, max_cells: 1 << 22, seed: Seed(0) }
+        StarOptions {
+            max_exact_work: 4e10,
+            iterations: 20_000,
+            restarts: 8,
+            max_cells: 1 << 22,
+            seed: Seed(0),
+        }
     }
 }
 
@@ -75,15 +81,26 @@ pub fn exact_work(n: usize, d: usize) -> f64 {
 ///
 /// # Errors
 /// Bad points (empty, NaN, outside [0, 1]^d) or bad options.
-pub fn star_discrepancy(points: PointsView<'_>, opts: &StarOptions) -> Result<StarDiscrepancy, Error> {
+pub fn star_discrepancy(
+    points: PointsView<'_>,
+    opts: &StarOptions,
+) -> Result<StarDiscrepancy, Error> {
     points.check_unit_cube("star discrepancy")?;
     if exact_work(points.n(), points.dim) <= opts.max_exact_work {
         let v = star_exact(points, opts.max_exact_work)?;
-        return Ok(StarDiscrepancy { lower: v, upper: v, exact: true });
+        return Ok(StarDiscrepancy {
+            lower: v,
+            upper: v,
+            exact: true,
+        });
     }
     let lower = star_lower_bound(points, opts)?;
     let upper = star_upper_bound(points, opts.max_cells)?;
-    Ok(StarDiscrepancy { lower, upper: upper.max(lower), exact: false })
+    Ok(StarDiscrepancy {
+        lower,
+        upper: upper.max(lower),
+        exact: false,
+    })
 }
 
 /// The exact star discrepancy.
@@ -99,7 +116,11 @@ pub fn star_exact(points: PointsView<'_>, max_work: f64) -> Result<f64, Error> {
 ///
 /// # Errors
 /// As [`star_exact`], and [`Error::Cancelled`].
-pub fn star_exact_with(points: PointsView<'_>, max_work: f64, cancel: Cancel<'_>) -> Result<f64, Error> {
+pub fn star_exact_with(
+    points: PointsView<'_>,
+    max_work: f64,
+    cancel: Cancel<'_>,
+) -> Result<f64, Error> {
     points.check_unit_cube("star discrepancy")?;
     let (n, d) = (points.n(), points.dim);
     let work = exact_work(n, d);
@@ -129,7 +150,16 @@ pub fn star_exact_with(points: PointsView<'_>, max_work: f64, cancel: Cancel<'_>
 /// Recursion over coordinates `c..d` of the subset `pts`, with the box volume
 /// so far `scale_up` (upper: vol − count) and `scale_low` (lower: count − vol).
 #[allow(clippy::too_many_arguments)]
-fn rec(pts: &[&[f64]], c: usize, d: usize, scale_up: f64, scale_low: f64, nf: f64, top: bool, cancel: Cancel<'_>) -> f64 {
+fn rec(
+    pts: &[&[f64]],
+    c: usize,
+    d: usize,
+    scale_up: f64,
+    scale_low: f64,
+    nf: f64,
+    top: bool,
+    cancel: Cancel<'_>,
+) -> f64 {
     if d - c == 2 {
         return last_two(pts, c, scale_up, scale_low, nf, top, cancel);
     }
@@ -144,7 +174,18 @@ fn rec(pts: &[&[f64]], c: usize, d: usize, scale_up: f64, scale_low: f64, nf: f6
         // lower: ξ = the k-th coordinate.
         let xi_up = if k < m { sorted[k][c] } else { 1.0 };
         let up = rec_sided(&sorted[..k], c + 1, d, scale_up * xi_up, nf, true);
-        let low = if k > 0 { rec_sided(&sorted[..k], c + 1, d, scale_low * sorted[k - 1][c], nf, false) } else { 0.0 };
+        let low = if k > 0 {
+            rec_sided(
+                &sorted[..k],
+                c + 1,
+                d,
+                scale_low * sorted[k - 1][c],
+                nf,
+                false,
+            )
+        } else {
+            0.0
+        };
         up.max(low)
     };
     if top {
@@ -156,7 +197,11 @@ fn rec(pts: &[&[f64]], c: usize, d: usize, scale_up: f64, scale_low: f64, nf: f6
 
 fn rec_sided(pts: &[&[f64]], c: usize, d: usize, scale: f64, nf: f64, upper: bool) -> f64 {
     if d - c == 2 {
-        let (s_up, s_low) = if upper { (scale, f64::NAN) } else { (f64::NAN, scale) };
+        let (s_up, s_low) = if upper {
+            (scale, f64::NAN)
+        } else {
+            (f64::NAN, scale)
+        };
         return last_two_sided(pts, c, s_up, s_low, nf);
     }
     let mut sorted: Vec<&[f64]> = pts.to_vec();
@@ -168,13 +213,28 @@ fn rec_sided(pts: &[&[f64]], c: usize, d: usize, scale: f64, nf: f64, upper: boo
             let xi = if k < m { sorted[k][c] } else { 1.0 };
             best = best.max(rec_sided(&sorted[..k], c + 1, d, scale * xi, nf, true));
         } else if k > 0 {
-            best = best.max(rec_sided(&sorted[..k], c + 1, d, scale * sorted[k - 1][c], nf, false));
+            best = best.max(rec_sided(
+                &sorted[..k],
+                c + 1,
+                d,
+                scale * sorted[k - 1][c],
+                nf,
+                false,
+            ));
         }
     }
     best
 }
 
-fn last_two(pts: &[&[f64]], c: usize, scale_up: f64, scale_low: f64, nf: f64, top: bool, cancel: Cancel<'_>) -> f64 {
+fn last_two(
+    pts: &[&[f64]],
+    c: usize,
+    scale_up: f64,
+    scale_low: f64,
+    nf: f64,
+    top: bool,
+    cancel: Cancel<'_>,
+) -> f64 {
     if !top || pts.len() < 4096 {
         return last_two_sided(pts, c, scale_up, scale_low, nf);
     }
@@ -184,10 +244,23 @@ fn last_two(pts: &[&[f64]], c: usize, scale_up: f64, scale_low: f64, nf: f64, to
     let m = sorted.len();
     let chunks = 4 * rayon::current_num_threads();
     // Equal work per chunk: the cost of prefix k is ~k, so split k² evenly.
-    let bounds: Vec<usize> = (0..=chunks).map(|t| ((t as f64 / chunks as f64).sqrt() * (m + 1) as f64) as usize).collect();
+    let bounds: Vec<usize> = (0..=chunks)
+        .map(|t| ((t as f64 / chunks as f64).sqrt() * (m + 1) as f64) as usize)
+        .collect();
     (0..chunks)
         .into_par_iter()
-        .map(|t| sweep(&sorted, c, bounds[t], bounds[t + 1].min(m + 1), scale_up, scale_low, nf, cancel))
+        .map(|t| {
+            sweep(
+                &sorted,
+                c,
+                bounds[t],
+                bounds[t + 1].min(m + 1),
+                scale_up,
+                scale_low,
+                nf,
+                cancel,
+            )
+        })
         .reduce(|| 0.0, f64::max)
 }
 
@@ -202,7 +275,16 @@ fn last_two_sided(pts: &[&[f64]], c: usize, scale_up: f64, scale_low: f64, nf: f
 
 /// Prefixes `k0..k1` of `sorted` (ascending in coordinate `c`).
 #[allow(clippy::too_many_arguments)]
-fn sweep(sorted: &[&[f64]], c: usize, k0: usize, k1: usize, scale_up: f64, scale_low: f64, nf: f64, cancel: Cancel<'_>) -> f64 {
+fn sweep(
+    sorted: &[&[f64]],
+    c: usize,
+    k0: usize,
+    k1: usize,
+    scale_up: f64,
+    scale_low: f64,
+    nf: f64,
+    cancel: Cancel<'_>,
+) -> f64 {
     let m = sorted.len();
     let mut ys: Vec<f64> = sorted[..k0.min(m)].iter().map(|p| p[c + 1]).collect();
     ys.sort_unstable_by(f64::total_cmp);
@@ -284,10 +366,17 @@ pub fn star_lower_bound(points: PointsView<'_>, opts: &StarOptions) -> Result<f6
 ///
 /// # Errors
 /// As [`star_lower_bound`], and [`Error::Cancelled`].
-pub fn star_lower_bound_with(points: PointsView<'_>, opts: &StarOptions, cancel: Cancel<'_>) -> Result<f64, Error> {
+pub fn star_lower_bound_with(
+    points: PointsView<'_>,
+    opts: &StarOptions,
+    cancel: Cancel<'_>,
+) -> Result<f64, Error> {
     points.check_unit_cube("star discrepancy")?;
     if opts.iterations == 0 || opts.restarts == 0 {
-        return Err(Error::param("iterations", "threshold accepting needs iterations >= 1 and restarts >= 1"));
+        return Err(Error::param(
+            "iterations",
+            "threshold accepting needs iterations >= 1 and restarts >= 1",
+        ));
     }
     let d = points.dim;
     // Per-axis grids: the sorted distinct coordinates and 1.
@@ -305,7 +394,10 @@ pub fn star_lower_bound_with(points: PointsView<'_>, opts: &StarOptions, cancel:
         .into_par_iter()
         .map(|r| {
             let mut rng = opts.seed.rng(Stream::Block, r as u64);
-            let mut cur: Vec<usize> = grids.iter().map(|g| next_below(&mut rng, g.len() as u64) as usize).collect();
+            let mut cur: Vec<usize> = grids
+                .iter()
+                .map(|g| next_below(&mut rng, g.len() as u64) as usize)
+                .collect();
             let eval = |idx: &[usize]| -> f64 {
                 let y: Vec<f64> = idx.iter().zip(&grids).map(|(&i, g)| g[i]).collect();
                 local(points, &y)
@@ -339,7 +431,12 @@ pub fn star_lower_bound_with(points: PointsView<'_>, opts: &StarOptions, cancel:
     Ok(best)
 }
 
-fn neighbour(cur: &[usize], grids: &[Vec<f64>], reach: f64, rng: &mut rand_pcg::Pcg64Mcg) -> Vec<usize> {
+fn neighbour(
+    cur: &[usize],
+    grids: &[Vec<f64>],
+    reach: f64,
+    rng: &mut rand_pcg::Pcg64Mcg,
+) -> Vec<usize> {
     cur.iter()
         .zip(grids)
         .map(|(&i, g)| {
@@ -359,7 +456,11 @@ pub fn star_upper_bound(points: PointsView<'_>, max_cells: usize) -> Result<f64,
     points.check_unit_cube("star discrepancy")?;
     let d = points.dim;
     let mut q = 0u32;
-    while q < 26 && ((1usize << (q + 1)) + 1).checked_pow(d as u32).is_some_and(|c| c <= max_cells) {
+    while q < 26
+        && ((1usize << (q + 1)) + 1)
+            .checked_pow(d as u32)
+            .is_some_and(|c| c <= max_cells)
+    {
         q += 1;
     }
     if q == 0 {

@@ -1,0 +1,50 @@
+"""Stochastic samplers: pointillist vs scipy.stats.qmc.PoissonDisk, and absolute timings.
+
+Run: python benchmarks/bench_samplers.py
+Targets (issue 4, 2 cores): Poisson disk of ~4,096 2D points (same radius and
+candidates) ≥ 300× scipy; Bridson 2D with 10^6 points < 1 s on one core;
+pmj02 4,096 points < 5 ms; pmj02bn < 100 ms.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+
+import numpy as np
+from _timing import best
+
+import pointillist as pt
+from pointillist.metrics import neighbors
+
+
+def row(label, ours, theirs=None, target=None):
+    line = f"{label:<52} pointillist {ours * 1e3:9.2f} ms"
+    if theirs is not None:
+        line += f"   scipy {theirs * 1e3:9.1f} ms   ratio {theirs / ours:7.1f}x"
+    if target:
+        line += f"   (target {target})"
+    print(line, flush=True)
+
+
+def main() -> None:
+    warnings.simplefilter("ignore")
+    from scipy.stats import qmc
+
+    print(f"cores: {os.cpu_count()}")
+    # The radius at which a saturated Bridson run holds about 4,096 points.
+    r = 2 * 0.7 * neighbors.packing_radius(4096, 2)
+    ours = pt.PoissonDisk(2, radius=r, candidates=30, rng=1)
+    theirs = best(lambda: qmc.PoissonDisk(2, radius=r, ncandidates=30, seed=1).fill_space(), repeat=1)
+    count = len(ours.fill())
+    row(f"Poisson disk r={r:.4f} (~{count} pts, k=30)", best(ours.fill), theirs, ">= 300x")
+    big = pt.PoissonDisk(2, radius=2 * 0.7 * neighbors.packing_radius(10**6, 2), rng=1)
+    row("Bridson 2D ~10^6 points (one core: sequential)", best(big.fill, repeat=1), target="< 1 s")
+    row("dart throwing 2D ~4,096 points", best(pt.PoissonDisk(2, radius=r, method="dart_throwing", max_failures=20000, rng=1).fill, repeat=2))
+    row("pmj02 4,096", best(lambda: pt.Pmj02(rng=1).sample(4096)), target="< 5 ms")
+    row("pmj02bn 4,096", best(lambda: pt.Pmj02bn(rng=1).sample(4096)), target="< 100 ms")
+    row("correlated multi-jittered 10^6", best(lambda: pt.CorrelatedMultiJittered(rng=1).sample(10**6), repeat=2))
+
+
+if __name__ == "__main__":
+    main()

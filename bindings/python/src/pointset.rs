@@ -1,0 +1,155 @@
+//! Bindings of the stochastic whole-set samplers of `pointillist::pointset`.
+
+use crate::arrays::to_numpy;
+use crate::detach::run;
+use numpy::PyArray2;
+use pointillist::pointset::{
+    CorrelatedMultiJittered, MultiJittered, Pmj02, PoissonDisk, PoissonMethod, PoissonRadius,
+};
+use pointillist::sampler::{non_negative, Sampler};
+use pointillist::seed::Seed;
+use pointillist::Error;
+use pyo3::prelude::*;
+
+fn count(n: i128) -> Result<usize, Error> {
+    let n = non_negative("n", n)?;
+    usize::try_from(n).map_err(|_| Error::param("n", format!("{n} does not fit in memory")))
+}
+
+fn draw<'py>(
+    py: Python<'py>,
+    n: i128,
+    build: impl Send + FnOnce() -> Result<Box<dyn Sampler>, Error>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (data, dim) = run(py, || {
+        let s = build()?;
+        let p = s.sample(count(n)?)?;
+        Ok((p.data, p.dim))
+    })?;
+    to_numpy(py, data, dim)
+}
+
+/// (Correlated) multi-jittered 2D points.
+#[pyfunction]
+pub fn multi_jittered<'py>(
+    py: Python<'py>,
+    correlated: bool,
+    seed: u64,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    draw(py, n, || {
+        Ok(if correlated {
+            Box::new(CorrelatedMultiJittered::new(Seed(seed))) as Box<dyn Sampler>
+        } else {
+            Box::new(MultiJittered::new(Seed(seed)))
+        })
+    })
+}
+
+/// pmj02 (candidates = 1) or pmj02bn points.
+#[pyfunction]
+pub fn pmj02<'py>(
+    py: Python<'py>,
+    candidates: usize,
+    seed: u64,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    draw(py, n, || {
+        Ok(Box::new(Pmj02::new(Seed(seed), candidates)?) as Box<dyn Sampler>)
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn poisson(
+    dim: i64,
+    radius: Option<f64>,
+    rho: Option<f64>,
+    method: &str,
+    candidates: u32,
+    max_failures: u32,
+    toroidal: bool,
+    seed: u64,
+) -> Result<PoissonDisk, Error> {
+    let dim = pointillist::sampler::dim_arg(dim)?;
+    let r = match (radius, rho) {
+        (Some(r), None) => PoissonRadius::Absolute(r),
+        (None, Some(rho)) => PoissonRadius::Relative(rho),
+        _ => {
+            return Err(Error::param(
+                "radius",
+                "give exactly one of radius (a distance) and rho (relative to r_max)",
+            ))
+        }
+    };
+    let m = match method {
+        "bridson" => PoissonMethod::Bridson,
+        "dart_throwing" => PoissonMethod::DartThrowing,
+        _ => {
+            return Err(Error::param(
+                "method",
+                format!("{method:?} is not one of bridson, dart_throwing"),
+            ))
+        }
+    };
+    PoissonDisk::new(dim, r, m, candidates, max_failures, toroidal, Seed(seed))
+}
+
+/// Exactly n Poisson-disk points.
+#[pyfunction]
+#[pyo3(signature = (dim, radius, rho, method, candidates, max_failures, toroidal, seed, n))]
+#[allow(clippy::too_many_arguments)]
+pub fn poisson_disk<'py>(
+    py: Python<'py>,
+    dim: i64,
+    radius: Option<f64>,
+    rho: Option<f64>,
+    method: &str,
+    candidates: u32,
+    max_failures: u32,
+    toroidal: bool,
+    seed: u64,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let s = poisson(
+        dim,
+        radius,
+        rho,
+        method,
+        candidates,
+        max_failures,
+        toroidal,
+        seed,
+    )
+    .map_err(crate::errors::py_err)?;
+    draw(py, n, || Ok(Box::new(s) as Box<dyn Sampler>))
+}
+
+/// Every point of one saturated Poisson-disk run at an absolute radius.
+#[pyfunction]
+#[pyo3(signature = (dim, radius, method, candidates, max_failures, toroidal, seed))]
+#[allow(clippy::too_many_arguments)]
+pub fn poisson_disk_fill<'py>(
+    py: Python<'py>,
+    dim: i64,
+    radius: f64,
+    method: &str,
+    candidates: u32,
+    max_failures: u32,
+    toroidal: bool,
+    seed: u64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let s = poisson(
+        dim,
+        Some(radius),
+        None,
+        method,
+        candidates,
+        max_failures,
+        toroidal,
+        seed,
+    )
+    .map_err(crate::errors::py_err)?;
+    let d = s.dim();
+    let data = run(py, || s.fill(radius))?;
+    to_numpy(py, data, d)
+}

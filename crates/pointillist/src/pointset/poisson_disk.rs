@@ -1,0 +1,467 @@
+//! Poisson-disk sampling in any dimension: Bridson's algorithm and dart throwing.
+//!
+//! Every pair of points is at least `radius` apart (Euclidean in the cube,
+//! or on the torus when `toroidal`).
+//! - **Bridson** (2007, "Fast Poisson disk sampling in arbitrary dimensions",
+//!   SIGGRAPH sketches): an active list; each active point tries up to
+//!   `candidates` uniform points of the annulus [r, 2r] and retires when all
+//!   fail. O(n · candidates) with a background grid of cells of side r/√d.
+//! - **Dart throwing** (Cook 1986; Lagae, Dutré 2008 §3): uniform candidates
+//!   anywhere, kept when no accepted point is closer than r; stops after
+//!   `max_failures` consecutive rejections (a bounded loop).
+//!
+//! `sample(n)` returns exactly n points: with a relative radius ρ
+//! (`radius = 2ρ r_max(n)`, r_max the densest-packing radius of
+//! Lagae–Dutré, see [`crate::metrics::neighbors::packing_radius`]) or an
+//! absolute radius, the process runs to saturation and n of its points are
+//! kept (a seeded random subset, which keeps the distance bound); fewer than
+//! n points fitting is an error that says which ρ was reached.
+
+use crate::error::Error;
+use crate::metrics::neighbors::packing_radius;
+use crate::points::{Domain, PointSet};
+use crate::sampler::{Sampler, ONE_MINUS_EPSILON};
+use crate::seed::{next_below, next_f64, Seed, Stream};
+use crate::warp::normal_quantile;
+use rand_pcg::Pcg64Mcg;
+
+/// The algorithm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PoissonMethod {
+    /// Bridson's active-list algorithm.
+    Bridson,
+    /// Dart throwing.
+    DartThrowing,
+}
+
+/// How the radius is given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PoissonRadius {
+    /// An absolute minimum distance.
+    Absolute(f64),
+    /// ρ ∈ (0, 1]: the minimum distance is 2ρ·r_max(n, d).
+    Relative(f64),
+}
+
+/// A Poisson-disk sampler.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoissonDisk {
+    dim: usize,
+    radius: PoissonRadius,
+    method: PoissonMethod,
+    candidates: u32,
+    max_failures: u32,
+    toroidal: bool,
+    seed: Seed,
+}
+
+/// Largest number of background-grid cells.
+pub const POISSON_MAX_CELLS: usize = 1 << 27;
+
+impl PoissonDisk {
+    /// A Poisson-disk sampler; `candidates` is Bridson's k (30 in the paper),
+    /// `max_failures` the dart-throwing stop (consecutive rejections).
+    ///
+    /// # Errors
+    /// dim outside 1..=8, radius ≤ 0 or not finite, ρ outside (0, 1],
+    /// candidates or max_failures of 0.
+    pub fn new(
+        dim: usize,
+        radius: PoissonRadius,
+        method: PoissonMethod,
+        candidates: u32,
+        max_failures: u32,
+        toroidal: bool,
+        seed: Seed,
+    ) -> Result<Self, Error> {
+        if !(1..=8).contains(&dim) {
+            return Err(Error::Dim {
+                sampler: "poisson_disk",
+                dim,
+                max: 8,
+            });
+        }
+        match radius {
+            PoissonRadius::Absolute(r) if !(r > 0.0 && r.is_finite()) => {
+                return Err(Error::param(
+                    "radius",
+                    format!("{r} is not a positive distance"),
+                ))
+            }
+            PoissonRadius::Relative(rho) if !(rho > 0.0 && rho <= 1.0) => {
+                return Err(Error::param("rho", format!("{rho} is outside (0, 1]")))
+            }
+            _ => {}
+        }
+        if candidates == 0 || max_failures == 0 {
+            return Err(Error::param(
+                "candidates",
+                "candidates and max_failures must be >= 1",
+            ));
+        }
+        Ok(PoissonDisk {
+            dim,
+            radius,
+            method,
+            candidates,
+            max_failures,
+            toroidal,
+            seed,
+        })
+    }
+
+    /// The minimum distance used for n points.
+    ///
+    /// # Errors
+    /// From [`packing_radius`].
+    pub fn distance(&self, n: usize) -> Result<f64, Error> {
+        Ok(match self.radius {
+            PoissonRadius::Absolute(r) => r,
+            PoissonRadius::Relative(rho) => 2.0 * rho * packing_radius(n.max(1), self.dim)?,
+        })
+    }
+
+    /// Every point of one saturated run at minimum distance `r`.
+    ///
+    /// # Errors
+    /// A grid larger than [`POISSON_MAX_CELLS`].
+    pub fn fill(&self, r: f64) -> Result<Vec<f64>, Error> {
+        let mut g = Grid::new(self.dim, r, self.toroidal)?;
+        let mut rng = self.seed.rng(Stream::Block, 0);
+        match self.method {
+            PoissonMethod::Bridson => bridson(&mut g, &mut rng, self.candidates),
+            PoissonMethod::DartThrowing => darts(&mut g, &mut rng, self.max_failures),
+        }
+        Ok(g.pts)
+    }
+}
+
+/// Background grid: cells of side ≤ r/√d hold at most one point each.
+struct Grid {
+    dim: usize,
+    r2: f64,
+    g: usize,
+    inv_side: f64,
+    toroidal: bool,
+    /// Small torus: the neighbourhood would wrap onto itself, so scan all points.
+    scan_all: bool,
+    /// Cell offsets that can hold a point closer than r, nearest first.
+    offsets: Vec<[i64; 8]>,
+    /// The coordinates of each cell's point (NaN when empty): one memory
+    /// access per neighbour cell instead of two.
+    cells: Vec<f64>,
+    pts: Vec<f64>,
+}
+
+impl Grid {
+    fn new(dim: usize, r: f64, toroidal: bool) -> Result<Grid, Error> {
+        let g = ((dim as f64).sqrt() / r).ceil().max(1.0);
+        let cells = g.powi(dim as i32);
+        if cells > POISSON_MAX_CELLS as f64 {
+            return Err(Error::param(
+                "radius",
+                format!("radius {r} in {dim}D needs {cells:.2e} grid cells, over the limit {POISSON_MAX_CELLS}; use a larger radius"),
+            ));
+        }
+        let g = g as usize;
+        let side = 1.0 / g as f64;
+        let reach = (r / side).ceil() as i64;
+        // Offsets whose cells come closer than r to the home cell, sorted by that gap.
+        let mut offsets: Vec<(f64, [i64; 8])> = Vec::new();
+        let mut off = [0i64; 8];
+        for v in off.iter_mut().take(dim) {
+            *v = -reach;
+        }
+        loop {
+            let gap: f64 = off[..dim]
+                .iter()
+                .map(|&o| ((o.abs() - 1).max(0) as f64 * side).powi(2))
+                .sum();
+            if gap < r * r {
+                offsets.push((gap, off));
+            }
+            let mut k = 0;
+            while k < dim {
+                off[k] += 1;
+                if off[k] <= reach {
+                    break;
+                }
+                off[k] = -reach;
+                k += 1;
+            }
+            if k == dim {
+                break;
+            }
+        }
+        offsets.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Ok(Grid {
+            dim,
+            r2: r * r,
+            g,
+            inv_side: g as f64,
+            toroidal,
+            scan_all: toroidal && (2 * reach + 1) as usize >= g,
+            offsets: offsets.into_iter().map(|(_, o)| o).collect(),
+            cells: vec![f64::NAN; cells as usize * dim],
+            pts: Vec::new(),
+        })
+    }
+
+    #[inline]
+    fn home(&self, p: &[f64]) -> [i64; 8] {
+        let mut c = [0i64; 8];
+        for (v, &x) in c.iter_mut().zip(p) {
+            *v = ((x * self.inv_side) as i64).min(self.g as i64 - 1);
+        }
+        c
+    }
+
+    #[inline]
+    fn index(&self, home: &[i64; 8], off: &[i64; 8]) -> Option<usize> {
+        let g = self.g as i64;
+        let mut idx = 0usize;
+        for k in 0..self.dim {
+            let mut v = home[k] + off[k];
+            // |off| < g, so one wrap suffices (no integer division).
+            if v < 0 || v >= g {
+                if !self.toroidal {
+                    return None;
+                }
+                v += if v < 0 { g } else { -g };
+            }
+            idx = idx * self.g + v as usize;
+        }
+        Some(idx)
+    }
+
+    fn far_enough(&self, p: &[f64]) -> bool {
+        if self.scan_all {
+            return self
+                .pts
+                .chunks_exact(self.dim)
+                .all(|q| self.d2(p, q) >= self.r2);
+        }
+        if self.dim == 2 {
+            return self.far_enough_2d(p[0], p[1]);
+        }
+        let home = self.home(p);
+        for off in &self.offsets {
+            if let Some(idx) = self.index(&home, off) {
+                let q = &self.cells[idx * self.dim..(idx + 1) * self.dim];
+                // An empty cell holds NaN, whose distance compares false.
+                if self.d2(p, q) < self.r2 {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// The 2D case unrolled (the hot loop of Bridson in the plane).
+    fn far_enough_2d(&self, x: f64, y: f64) -> bool {
+        let g = self.g as i64;
+        let hx = ((x * self.inv_side) as i64).min(g - 1);
+        let hy = ((y * self.inv_side) as i64).min(g - 1);
+        let reach = self.offsets.iter().map(|o| o[0].abs()).max().unwrap_or(0);
+        if hx >= reach && hx < g - reach && hy >= reach && hy < g - reach {
+            // Interior cell: no wrap and no bounds checks; distances need no
+            // toroidal fold because every neighbour is within 2r < 1/2.
+            let base = hx * g + hy;
+            for off in &self.offsets {
+                let idx = 2 * (base + off[0] * g + off[1]) as usize;
+                let (dx, dy) = (x - self.cells[idx], y - self.cells[idx + 1]);
+                if dx * dx + dy * dy < self.r2 {
+                    return false;
+                }
+            }
+            return true;
+        }
+        for off in &self.offsets {
+            let (mut cx, mut cy) = (hx + off[0], hy + off[1]);
+            if cx < 0 || cx >= g || cy < 0 || cy >= g {
+                if !self.toroidal {
+                    continue;
+                }
+                cx += if cx < 0 {
+                    g
+                } else if cx >= g {
+                    -g
+                } else {
+                    0
+                };
+                cy += if cy < 0 {
+                    g
+                } else if cy >= g {
+                    -g
+                } else {
+                    0
+                };
+            }
+            let idx = 2 * (cx * g + cy) as usize;
+            let (qx, qy) = (self.cells[idx], self.cells[idx + 1]);
+            let (mut dx, mut dy) = ((x - qx).abs(), (y - qy).abs());
+            if self.toroidal {
+                dx = dx.min(1.0 - dx);
+                dy = dy.min(1.0 - dy);
+            }
+            // An empty cell holds NaN, whose distance compares false.
+            if dx * dx + dy * dy < self.r2 {
+                return false;
+            }
+        }
+        true
+    }
+
+    #[inline]
+    fn d2(&self, p: &[f64], q: &[f64]) -> f64 {
+        let mut s = 0.0;
+        for (&a, &b) in p.iter().zip(q) {
+            let mut d = (a - b).abs();
+            if self.toroidal {
+                d = d.min(1.0 - d);
+            }
+            s += d * d;
+        }
+        s
+    }
+
+    fn push(&mut self, p: &[f64]) -> usize {
+        let home = self.home(p);
+        let idx = self.index(&home, &[0; 8]).expect("points are in the cube");
+        self.pts.extend_from_slice(p);
+        self.cells[idx * self.dim..(idx + 1) * self.dim].copy_from_slice(p);
+        self.pts.len() / self.dim - 1
+    }
+}
+
+fn bridson(g: &mut Grid, rng: &mut Pcg64Mcg, k: u32) {
+    let d = g.dim;
+    let r = g.r2.sqrt();
+    let first: Vec<f64> = (0..d).map(|_| next_f64(rng)).collect();
+    g.push(&first);
+    let mut active = vec![0usize];
+    let mut cand = [0.0f64; 8];
+    let mut dir = [0.0f64; 8];
+    let shell = 2f64.powi(d as i32) - 1.0;
+    while !active.is_empty() {
+        let a = next_below(rng, active.len() as u64) as usize;
+        let base = active[a];
+        let mut placed = false;
+        for _ in 0..k {
+            // Uniform in the annulus [r, 2r]: for d ≤ 3 by rejection from the
+            // cube [−2r, 2r]^d (acceptance 0.59 in 2D, 0.46 in 3D; at most 64
+            // tries), otherwise a uniform direction and a radius ∝ s^{d−1}.
+            let mut found = false;
+            if d <= 3 {
+                for _ in 0..64 {
+                    let mut q = 0.0;
+                    for v in dir.iter_mut().take(d) {
+                        *v = (2.0 * next_f64(rng) - 1.0) * 2.0 * r;
+                        q += *v * *v;
+                    }
+                    if q >= r * r && q <= 4.0 * r * r {
+                        found = true;
+                        break;
+                    }
+                }
+            }
+            if !found {
+                let mut norm = 0.0;
+                for v in dir.iter_mut().take(d) {
+                    *v = normal_quantile(next_f64(rng).max(1e-300));
+                    norm += *v * *v;
+                }
+                let t = 1.0 + next_f64(rng) * shell;
+                let s = r * t.powf(1.0 / d as f64) / norm.sqrt();
+                dir.iter_mut().take(d).for_each(|v| *v *= s);
+            }
+            let mut inside = true;
+            for j in 0..d {
+                let mut x = g.pts[base * d + j] + dir[j];
+                if g.toroidal {
+                    // |dir| ≤ 2r < 1: one wrap suffices.
+                    if x < 0.0 {
+                        x += 1.0;
+                    } else if x >= 1.0 {
+                        x -= 1.0;
+                    }
+                    x = x.min(ONE_MINUS_EPSILON);
+                } else if !(0.0..1.0).contains(&x) {
+                    inside = false;
+                }
+                cand[j] = x;
+            }
+            if inside && g.far_enough(&cand[..d]) {
+                let idx = g.push(&cand[..d]);
+                active.push(idx);
+                placed = true;
+                break;
+            }
+        }
+        if !placed {
+            active.swap_remove(a);
+        }
+    }
+}
+
+fn darts(g: &mut Grid, rng: &mut Pcg64Mcg, max_failures: u32) {
+    let d = g.dim;
+    let mut cand = vec![0.0; d];
+    let mut fails = 0;
+    while fails < max_failures {
+        for v in cand.iter_mut() {
+            *v = next_f64(rng);
+        }
+        if g.far_enough(&cand) {
+            g.push(&cand);
+            fails = 0;
+        } else {
+            fails += 1;
+        }
+    }
+}
+
+impl Sampler for PoissonDisk {
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    fn name(&self) -> &'static str {
+        "poisson_disk"
+    }
+    fn sample(&self, n: usize) -> Result<PointSet, Error> {
+        let dim = self.dim;
+        if n == 0 {
+            return Ok(PointSet {
+                data: vec![],
+                dim,
+                domain: Domain::UnitCube,
+            });
+        }
+        let r = self.distance(n)?;
+        let all = self.fill(r)?;
+        let m = all.len() / dim;
+        if m < n {
+            let rho = (r / 2.0) / packing_radius(n, dim)?;
+            return Err(Error::param(
+                "n",
+                format!("only {m} points fit at distance {r:.4e} (ρ = {rho:.3} for n = {n}); lower the radius or rho"),
+            ));
+        }
+        // A seeded random subset of n points (partial Fisher–Yates), in the order drawn.
+        let mut rng = self.seed.rng(Stream::Block, 1);
+        let mut idx: Vec<usize> = (0..m).collect();
+        for i in 0..n {
+            let j = i + next_below(&mut rng, (m - i) as u64) as usize;
+            idx.swap(i, j);
+        }
+        let mut data = Vec::with_capacity(n * dim);
+        for &i in &idx[..n] {
+            data.extend_from_slice(&all[i * dim..(i + 1) * dim]);
+        }
+        Ok(PointSet {
+            data,
+            dim,
+            domain: Domain::UnitCube,
+        })
+    }
+}

@@ -1,0 +1,241 @@
+//! Multi-jittered, pmj02 and Poisson-disk samplers: counts, strata, nets, distances.
+
+mod common;
+
+use common::is_net_2d;
+use pointillist::metrics::neighbors::{nearest_neighbors, packing_radius};
+use pointillist::points::PointsView;
+use pointillist::pointset::*;
+use pointillist::prelude::*;
+use std::time::Instant;
+
+fn digits(p: &PointSet) -> (Vec<u32>, Vec<u32>) {
+    let xs = p
+        .data
+        .iter()
+        .step_by(2)
+        .map(|&x| (x * 4294967296.0) as u32)
+        .collect();
+    let ys = p
+        .data
+        .iter()
+        .skip(1)
+        .step_by(2)
+        .map(|&y| (y * 4294967296.0) as u32)
+        .collect();
+    (xs, ys)
+}
+
+#[test]
+fn multi_jittered_is_jittered_and_n_rooks() {
+    for n in [1usize, 7, 12, 64, 100, 1000] {
+        for correlated in [false, true] {
+            let p = if correlated {
+                CorrelatedMultiJittered::new(Seed(n as u64))
+                    .sample(n)
+                    .unwrap()
+            } else {
+                MultiJittered::new(Seed(n as u64)).sample(n).unwrap()
+            };
+            assert_eq!(p.data.len(), 2 * n);
+            let (m, k) = grid_shape(n);
+            assert_eq!(m * k, n);
+            let mut cells = vec![0; n];
+            let mut cols = vec![0; n];
+            let mut rows = vec![0; n];
+            for q in p.data.chunks_exact(2) {
+                assert!((0.0..1.0).contains(&q[0]) && (0.0..1.0).contains(&q[1]));
+                cells[(q[1] * k as f64) as usize * m + (q[0] * m as f64) as usize] += 1;
+                cols[(q[0] * n as f64) as usize] += 1;
+                rows[(q[1] * n as f64) as usize] += 1;
+            }
+            assert!(
+                cells.iter().chain(&cols).chain(&rows).all(|&c| c == 1),
+                "n={n} correlated={correlated}"
+            );
+        }
+    }
+    let a = CorrelatedMultiJittered::new(Seed(3)).sample(256).unwrap();
+    assert_eq!(
+        a,
+        CorrelatedMultiJittered::new(Seed(3)).sample(256).unwrap()
+    );
+    assert_ne!(
+        a,
+        CorrelatedMultiJittered::new(Seed(4)).sample(256).unwrap()
+    );
+}
+
+#[test]
+fn pmj02_prefixes_and_aligned_blocks_are_nets() {
+    for candidates in [1usize, 10] {
+        for seed in 0..6 {
+            let p = Pmj02::new(Seed(seed), candidates)
+                .unwrap()
+                .sample(4096)
+                .unwrap();
+            let (xs, ys) = digits(&p);
+            for m in 0..=12u32 {
+                let len = 1usize << m;
+                for start in (0..4096).step_by(len) {
+                    let ok = is_net_2d(&xs[start..start + len], &ys[start..start + len], m, 0);
+                    assert!(ok, "candidates {candidates} seed {seed}: block {start}+{len} is not a (0,{m},2)-net");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn pmj02_is_progressive_and_exact_in_count() {
+    let s = Pmj02::new(Seed(9), 1).unwrap();
+    let big = s.sample(1000).unwrap();
+    for n in [0usize, 1, 2, 3, 5, 17, 999] {
+        let p = s.sample(n).unwrap();
+        assert_eq!(p.data.len(), 2 * n);
+        assert_eq!(p.data[..], big.data[..2 * n]);
+    }
+    assert!(Pmj02::new(Seed(1), 0).is_err());
+}
+
+#[test]
+fn pmj02bn_differs_from_pmj02_and_is_deterministic() {
+    let a = Pmj02::new(Seed(2), 10).unwrap().sample(512).unwrap();
+    assert_eq!(a, Pmj02::new(Seed(2), 10).unwrap().sample(512).unwrap());
+    assert_ne!(a, Pmj02::new(Seed(2), 1).unwrap().sample(512).unwrap());
+    // Best candidates raise the minimum distance on average (8 seeds, 64 candidates).
+    let min_nn = |c: usize| -> f64 {
+        (0..8)
+            .map(|s| {
+                let p = Pmj02::new(Seed(s), c).unwrap().sample(1024).unwrap();
+                nearest_neighbors(PointsView::unit_cube(&p.data, 2, "t").unwrap(), true)
+                    .unwrap()
+                    .min
+            })
+            .sum::<f64>()
+    };
+    assert!(min_nn(64) > min_nn(1));
+}
+
+#[test]
+fn poisson_disk_keeps_its_distance_and_count() {
+    for dim in 1..=3 {
+        for toroidal in [false, true] {
+            for method in [PoissonMethod::Bridson, PoissonMethod::DartThrowing] {
+                let n = 300;
+                let s = PoissonDisk::new(
+                    dim,
+                    PoissonRadius::Relative(0.6),
+                    method,
+                    30,
+                    2000,
+                    toroidal,
+                    Seed(dim as u64),
+                )
+                .unwrap();
+                let p = s.sample(n).unwrap();
+                assert_eq!(p.data.len(), n * dim);
+                let v = PointsView::unit_cube(&p.data, dim, "t").unwrap();
+                let nn = nearest_neighbors(v, toroidal).unwrap();
+                let r = s.distance(n).unwrap();
+                assert!(
+                    nn.min >= r,
+                    "dim {dim} toroidal {toroidal} {method:?}: {} < {r}",
+                    nn.min
+                );
+                assert!(p.data.iter().all(|x| (0.0..1.0).contains(x)));
+            }
+        }
+    }
+}
+
+#[test]
+fn bridson_is_maximal_enough_and_refuses_impossible_sizes() {
+    // Saturated Bridson in 2D reaches ρ ≈ 0.65–0.75 of the hexagonal packing.
+    let r = 0.02;
+    let s = PoissonDisk::new(
+        2,
+        PoissonRadius::Absolute(r),
+        PoissonMethod::Bridson,
+        30,
+        1,
+        true,
+        Seed(1),
+    )
+    .unwrap();
+    let all = s.fill(r).unwrap();
+    let m = all.len() / 2;
+    let rho = (r / 2.0) / packing_radius(m, 2).unwrap();
+    assert!((0.6..0.8).contains(&rho), "rho {rho} with {m} points");
+    // Every point of the unit square is within 2r of the set (coverage of a saturated run), sampled on a grid.
+    let v = PointsView::unit_cube(&all, 2, "t").unwrap();
+    assert!(nearest_neighbors(v, true).unwrap().min >= r);
+    let too_many = PoissonDisk::new(
+        2,
+        PoissonRadius::Relative(0.95),
+        PoissonMethod::Bridson,
+        30,
+        1,
+        true,
+        Seed(1),
+    )
+    .unwrap();
+    let e = too_many.sample(500).unwrap_err().to_string();
+    assert!(e.contains("only") && e.contains("rho"), "{e}");
+    for bad in [0.0, -1.0, f64::NAN] {
+        assert!(PoissonDisk::new(
+            2,
+            PoissonRadius::Absolute(bad),
+            PoissonMethod::Bridson,
+            30,
+            1,
+            true,
+            Seed(1)
+        )
+        .is_err());
+    }
+    assert!(PoissonDisk::new(
+        2,
+        PoissonRadius::Relative(1.5),
+        PoissonMethod::Bridson,
+        30,
+        1,
+        true,
+        Seed(1)
+    )
+    .is_err());
+    assert!(PoissonDisk::new(
+        0,
+        PoissonRadius::Relative(0.5),
+        PoissonMethod::Bridson,
+        30,
+        1,
+        true,
+        Seed(1)
+    )
+    .is_err());
+}
+
+#[test]
+#[ignore = "timing, run with --ignored --release"]
+fn timings() {
+    let t = Instant::now();
+    let p = Pmj02::new(Seed(1), 1).unwrap().sample(4096).unwrap();
+    println!("pmj02 4096: {:?} ({})", t.elapsed(), p.data.len());
+    let t = Instant::now();
+    Pmj02::new(Seed(1), 10).unwrap().sample(4096).unwrap();
+    println!("pmj02bn 4096: {:?}", t.elapsed());
+    let s = PoissonDisk::new(
+        2,
+        PoissonRadius::Relative(0.7),
+        PoissonMethod::Bridson,
+        30,
+        1,
+        true,
+        Seed(1),
+    )
+    .unwrap();
+    let t = Instant::now();
+    let all = s.fill(s.distance(1_000_000).unwrap()).unwrap();
+    println!("bridson 1e6: {:?} -> {} points", t.elapsed(), all.len() / 2);
+}

@@ -1,0 +1,70 @@
+"""Stochastic samplers end to end: exact n, strata, nets, distances, errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pointillist as pt
+from pointillist import ParameterError
+from pointillist.metrics import neighbors, net
+
+
+@pytest.mark.parametrize("cls", [pt.MultiJittered, pt.CorrelatedMultiJittered])
+def test_multi_jittered_strata(cls) -> None:  # type: ignore[no-untyped-def]
+    for n in (1, 10, 64, 97, 360):
+        x = cls(rng=n).sample(n)
+        assert x.shape == (n, 2)
+        # One point per thin column and per thin row (N-rooks).
+        assert sorted(np.floor(x[:, 0] * n).astype(int)) == list(range(n))
+        assert sorted(np.floor(x[:, 1] * n).astype(int)) == list(range(n))
+
+
+@pytest.mark.parametrize("cls", [pt.Pmj02, pt.Pmj02bn])
+def test_pmj02_blocks_are_nets(cls) -> None:  # type: ignore[no-untyped-def]
+    x = cls(rng=4).sample(1024)
+    for m in range(11):
+        for start in range(0, 1024, 2**m):
+            assert net.t_value_points(x[start : start + 2**m]) == 0, (m, start)
+    assert np.array_equal(cls(rng=4).sample(100), x[:100])
+
+
+def test_pmj02_beats_white_noise_on_integration() -> None:
+    from pointillist.studies import convergence
+
+    st = convergence({"pmj": pt.Pmj02(rng=1)}, ns=[2**k for k in range(4, 13)], replicates=16, integrands=8)
+    assert st.slope("pmj", "gaussian").slope < -2.4
+
+
+@pytest.mark.parametrize("method", ["bridson", "dart_throwing"])
+@pytest.mark.parametrize("toroidal", [False, True])
+def test_poisson_disk_distance_and_count(method: str, toroidal: bool) -> None:
+    s = pt.PoissonDisk(2, rho=0.65, method=method, toroidal=toroidal, rng=3)
+    x = s.sample(400)
+    assert x.shape == (400, 2)
+    r = 2 * 0.65 * neighbors.packing_radius(400, 2)
+    assert neighbors.min_distance(x, toroidal=toroidal) >= r
+    assert np.array_equal(x, pt.PoissonDisk(2, rho=0.65, method=method, toroidal=toroidal, rng=3).sample(400))
+
+
+def test_poisson_disk_fill_and_3d() -> None:
+    y = pt.PoissonDisk(2, radius=0.03, toroidal=True, rng=1).fill()
+    assert neighbors.min_distance(y) >= 0.03 and len(y) > 500
+    z = pt.PoissonDisk(3, rho=0.5, rng=2).sample(200)
+    assert neighbors.min_distance(z, toroidal=False) >= 2 * 0.5 * neighbors.packing_radius(200, 3)
+
+
+def test_poisson_disk_errors() -> None:
+    with pytest.raises(ParameterError, match="only"):
+        pt.PoissonDisk(2, rho=0.95, rng=1).sample(300)
+    for kw in ({"radius": 0.0}, {"radius": -1.0}, {"rho": 1.5}, {"rho": 0.0}, {"candidates": 0}):
+        with pytest.raises(ParameterError):
+            pt.PoissonDisk(2, **kw, rng=1)
+    with pytest.raises(ParameterError):
+        pt.PoissonDisk(0, rng=1)
+    with pytest.raises(ParameterError, match="method"):
+        pt.PoissonDisk(2, method="lloyd", rng=1)
+    with pytest.raises(ParameterError, match="absolute"):
+        pt.PoissonDisk(2, rho=0.5, rng=1).fill()
+    with pytest.raises(ParameterError):
+        pt.Pmj02(3)
