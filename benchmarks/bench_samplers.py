@@ -43,6 +43,7 @@ def main() -> None:
     row("dart throwing 2D ~4,096 points", best(pt.PoissonDisk(2, radius=r, method="dart_throwing", max_failures=20000, rng=1).fill, repeat=2))
     row("pmj02 4,096", best(lambda: pt.Pmj02(rng=1).sample(4096)), target="< 5 ms")
     row("pmj02bn 4,096", best(lambda: pt.Pmj02bn(rng=1).sample(4096)), target="< 100 ms")
+    row("sample elimination 4,096 (5x candidates)", best(lambda: pt.SampleElimination(2, rng=1).sample(4096), repeat=3))
     row("correlated multi-jittered 10^6", best(lambda: pt.CorrelatedMultiJittered(rng=1).sample(10**6), repeat=2))
 
 

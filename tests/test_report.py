@@ -36,7 +36,7 @@ def test_report_has_every_section_and_figure(page: Path) -> None:
     for title in ("Points", "Power spectra", "Pair correlation", "Uniformity", "Integration convergence", "Timings"):
         assert f"<h2>{title}" in text, title
     assert text.count('<img class="figure"') == 6
-    for name in ("white noise", "jittered", "halton (owen)", "sobol (owen)"):
+    for name in ("white noise", "jittered", "halton (owen)", "sobol (owen)", "pmj02", "correlated multi-jittered"):
         assert name in text
 
 

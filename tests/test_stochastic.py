@@ -68,3 +68,12 @@ def test_poisson_disk_errors() -> None:
         pt.PoissonDisk(2, rho=0.5, rng=1).fill()
     with pytest.raises(ParameterError):
         pt.Pmj02(3)
+
+
+def test_sample_elimination() -> None:
+    x = pt.SampleElimination(2, toroidal=True, rng=2).sample(1000)
+    assert x.shape == (1000, 2)
+    assert neighbors.relative_radius(x) > 0.6
+    assert np.array_equal(x, pt.SampleElimination(2, toroidal=True, rng=2).sample(1000))
+    with pytest.raises(ParameterError, match="factor"):
+        pt.SampleElimination(2, factor=1.0)

@@ -22,6 +22,7 @@ from pointillist.pointset import (
     Pmj02bn,
     PoissonDisk,
     Rank1Lattice,
+    SampleElimination,
     Stratified,
     WhiteNoise,
 )
@@ -59,6 +60,7 @@ __all__ = [
     "Pmj02bn",
     "PoissonDisk",
     "Rank1Lattice",
+    "SampleElimination",
     "Sampler",
     "Sequence",
     "Sobol",

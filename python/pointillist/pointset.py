@@ -24,6 +24,7 @@ __all__ = [
     "Pmj02",
     "Pmj02bn",
     "PoissonDisk",
+    "SampleElimination",
 ]
 
 
@@ -419,3 +420,38 @@ class PoissonDisk(Sampler):
             raise ParameterError("invalid radius: fill() needs an absolute radius (rho depends on n)")
         d, r, _, m, c, f, t, s = self._args()
         return _core.poisson_disk_fill(d, r, m, c, f, t, s)
+
+
+class SampleElimination(Sampler):
+    """Poisson-disk-like sets of exactly n points by weighted sample elimination:
+    ``factor · n`` uniform candidates, the most crowded removed one by one.
+
+    Parameters
+    ----------
+    factor : float
+        Candidates per output point (5 in the paper), in [1.5, 100].
+    toroidal : bool
+        Distances on the unit torus.
+
+    References
+    ----------
+    .. [1] C. Yuksel (2015). Sample elimination for generating Poisson disk sample sets.
+       Computer Graphics Forum 34(2):25–32.
+    """
+
+    name = "sample_elimination"
+    randomizations = ("random",)
+
+    def __init__(self, dim: int = 2, *, factor: float = 5.0, toroidal: bool = False, rng: RngLike = None) -> None:
+        self.dim = _as_int("dim", dim)
+        self.factor = float(factor)
+        self.toroidal = bool(toroidal)
+        self._init_seed(rng, True)
+        self._sample(0)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim, "factor": self.factor, "toroidal": self.toroidal}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return _core.sample_elimination(self.dim, self.factor, self.toroidal, self.seed or 0, n)

@@ -15,6 +15,7 @@ from pointillist.pointset import (
     Pmj02bn,
     PoissonDisk,
     Rank1Lattice,
+    SampleElimination,
     Stratified,
     WhiteNoise,
 )
@@ -56,5 +57,6 @@ ALL_SAMPLERS: Dict[str, Type[Sampler]] = {
         Pmj02,
         Pmj02bn,
         PoissonDisk,
+        SampleElimination,
     )
 }

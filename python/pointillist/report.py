@@ -1,7 +1,8 @@
 """``pointillist report``: one self-contained HTML page comparing samplers.
 
 For a default set of 2D samplers (white noise, jittered, Latin hypercube,
-Owen-scrambled Halton and Sobol', Kronecker with a random rotation) the page
+Owen-scrambled Halton and Sobol', Kronecker with a random rotation,
+correlated multi-jittered, pmj02) the page
 shows point plots, mean power spectra and their radial profiles, pair
 correlation functions, a table of discrepancies and spacing, and MSE
 convergence curves with fitted slopes on Gaussian and Heaviside integrands.
@@ -10,7 +11,7 @@ archived alone.
 
 >>> from pointillist import report
 >>> sorted(report.default_samplers())[:3]
-['halton (owen)', 'jittered', 'kronecker (rotation)']
+['correlated multi-jittered', 'halton (owen)', 'jittered']
 """
 
 from __future__ import annotations
@@ -42,6 +43,8 @@ def default_samplers(dim: int = 2, seed: int = 0) -> Dict[str, Sampler]:
         "halton (owen)": pointillist.Halton(dim, scramble="owen", rng=seed),
         "sobol (owen)": pointillist.Sobol(dim, scramble="owen", rng=seed),
         "kronecker (rotation)": pointillist.Kronecker(dim, randomize="rotation", rng=seed),
+        "correlated multi-jittered": pointillist.CorrelatedMultiJittered(dim, rng=seed),
+        "pmj02": pointillist.Pmj02(dim, rng=seed),
     }
 
 

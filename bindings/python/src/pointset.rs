@@ -153,3 +153,12 @@ pub fn poisson_disk_fill<'py>(
     let data = run(py, || s.fill(radius))?;
     to_numpy(py, data, d)
 }
+
+/// Exactly n points by weighted sample elimination.
+#[pyfunction]
+pub fn sample_elimination<'py>(py: Python<'py>, dim: i64, factor: f64, toroidal: bool, seed: u64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    draw(py, n, || {
+        let d = pointillist::sampler::dim_arg(dim)?;
+        Ok(Box::new(pointillist::pointset::SampleElimination::new(d, factor, toroidal, Seed(seed))?) as Box<dyn Sampler>)
+    })
+}

@@ -239,3 +239,25 @@ fn timings() {
     let all = s.fill(s.distance(1_000_000).unwrap()).unwrap();
     println!("bridson 1e6: {:?} -> {} points", t.elapsed(), all.len() / 2);
 }
+
+#[test]
+fn sample_elimination_gives_exactly_n_well_spread_points() {
+    for dim in 1..=3 {
+        for toroidal in [false, true] {
+            let n = 500;
+            let p = SampleElimination::new(dim, 5.0, toroidal, Seed(dim as u64)).unwrap().sample(n).unwrap();
+            assert_eq!(p.data.len(), n * dim);
+            let v = PointsView::unit_cube(&p.data, dim, "t").unwrap();
+            let nn = nearest_neighbors(v, toroidal).unwrap();
+            let rho = (nn.min / 2.0) / packing_radius(n, dim).unwrap();
+            let white = WhiteNoise::new(dim, Seed(1)).unwrap().sample(n).unwrap();
+            let wmin = nearest_neighbors(PointsView::unit_cube(&white.data, dim, "t").unwrap(), toroidal).unwrap().min;
+            assert!(nn.min > 5.0 * wmin, "dim {dim}: ρ = {rho}");
+            if dim == 2 {
+                assert!(rho > 0.6, "2D sample elimination reaches ρ ≈ 0.7–0.8, got {rho}");
+            }
+        }
+    }
+    assert!(SampleElimination::new(2, 1.0, false, Seed(1)).is_err());
+    assert!(SampleElimination::new(9, 5.0, false, Seed(1)).is_err());
+}
