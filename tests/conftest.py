@@ -26,6 +26,7 @@ FACTORIES = {
     "pmj02": (lambda rng: pt.Pmj02(rng=rng), 100),
     "pmj02bn": (lambda rng: pt.Pmj02bn(rng=rng), 100),
     "sample_elimination": (lambda rng: pt.SampleElimination(2, toroidal=True, rng=rng), 100),
+    "forced_random": (lambda rng: pt.ForcedRandom(rng=rng), 100),
     "poisson_disk": (lambda rng: pt.PoissonDisk(2, rho=0.7, toroidal=True, rng=rng), 100),
 }
 

@@ -14,6 +14,7 @@ from pointillist.errors import BalanceWarning, ConvergenceWarning, ParameterErro
 from pointillist.pointset import (
     CorrelatedMultiJittered,
     Fibonacci,
+    ForcedRandom,
     Grid,
     Hammersley,
     LatinHypercube,
@@ -48,6 +49,7 @@ __all__ = [
     "DigitalNetB2",
     "Faure",
     "Fibonacci",
+    "ForcedRandom",
     "Grid",
     "Halton",
     "Hammersley",

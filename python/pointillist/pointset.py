@@ -25,6 +25,7 @@ __all__ = [
     "Pmj02bn",
     "PoissonDisk",
     "SampleElimination",
+    "ForcedRandom",
 ]
 
 
@@ -455,3 +456,30 @@ class SampleElimination(Sampler):
 
     def _sample(self, n: int) -> np.ndarray:
         return _core.sample_elimination(self.dim, self.factor, self.toroidal, self.seed or 0, n)
+
+
+class ForcedRandom(Sampler):
+    """Forced Random sampling (2D, uniform density): the n pixels of smallest rank
+    in a 512×512 blue-noise dither matrix, jittered inside their pixels and
+    shifted on the torus by the seed; progressive, n ≤ 262,144.
+
+    References
+    ----------
+    .. [1] D. Cornel, R. F. Tobler, H. Sakai, C. Luksch, M. Wimmer (2017). Forced random
+       sampling: fast generation of importance-guided blue-noise samples. The Visual
+       Computer 33:833–843. Matrix from the UTK tool kit (BSD).
+    """
+
+    name = "forced_random"
+    randomizations = ("random",)
+
+    def __init__(self, dim: int = 2, *, rng: RngLike = None) -> None:
+        self.dim = _dim2(self.name, dim)
+        self._init_seed(rng, True)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return _core.forced_random(self.seed or 0, n)

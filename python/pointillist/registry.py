@@ -7,6 +7,7 @@ from typing import Dict, Type
 from pointillist.pointset import (
     CorrelatedMultiJittered,
     Fibonacci,
+    ForcedRandom,
     Grid,
     Hammersley,
     LatinHypercube,
@@ -58,5 +59,6 @@ ALL_SAMPLERS: Dict[str, Type[Sampler]] = {
         Pmj02bn,
         PoissonDisk,
         SampleElimination,
+        ForcedRandom,
     )
 }

@@ -162,3 +162,9 @@ pub fn sample_elimination<'py>(py: Python<'py>, dim: i64, factor: f64, toroidal:
         Ok(Box::new(pointillist::pointset::SampleElimination::new(d, factor, toroidal, Seed(seed))?) as Box<dyn Sampler>)
     })
 }
+
+/// Forced Random points (uniform density).
+#[pyfunction]
+pub fn forced_random<'py>(py: Python<'py>, seed: u64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    draw(py, n, || Ok(Box::new(pointillist::pointset::ForcedRandom::new(Seed(seed))) as Box<dyn Sampler>))
+}

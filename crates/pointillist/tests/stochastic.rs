@@ -261,3 +261,24 @@ fn sample_elimination_gives_exactly_n_well_spread_points() {
     assert!(SampleElimination::new(2, 1.0, false, Seed(1)).is_err());
     assert!(SampleElimination::new(9, 5.0, false, Seed(1)).is_err());
 }
+
+#[test]
+fn forced_random_matrix_is_a_permutation_and_sets_are_blue() {
+    let inv = pixel_of_rank();
+    let mut seen = vec![false; inv.len()];
+    for &p in inv {
+        assert!(!seen[p as usize]);
+        seen[p as usize] = true;
+    }
+    let s = ForcedRandom::new(Seed(5));
+    for n in [1usize, 100, 4096, FORCED_RANDOM_MAX_POINTS] {
+        let p = s.sample(n).unwrap();
+        assert_eq!(p.data.len(), 2 * n);
+        assert!(p.data.iter().all(|x| (0.0..1.0).contains(x)));
+    }
+    let p = s.sample(4096).unwrap();
+    let nn = nearest_neighbors(PointsView::unit_cube(&p.data, 2, "t").unwrap(), true).unwrap();
+    let rho = (nn.min / 2.0) / packing_radius(4096, 2).unwrap();
+    assert!(rho > 0.3, "forced random at 4096 points: ρ = {rho}");
+    assert!(s.sample(FORCED_RANDOM_MAX_POINTS + 1).is_err());
+}

@@ -1,5 +1,6 @@
 //! Whole-set samplers: the points depend on `n` (no random access).
 
+mod forced_random;
 mod grid;
 mod hammersley;
 mod latin_hypercube;
@@ -11,6 +12,7 @@ mod rank1_lattice;
 mod stratified;
 mod white_noise;
 
+pub use forced_random::{pixel_of_rank, ForcedRandom, FORCED_RANDOM_MAX_POINTS};
 pub use grid::Grid;
 pub use hammersley::Hammersley;
 pub use latin_hypercube::LatinHypercube;
