@@ -77,3 +77,22 @@ def test_sample_elimination() -> None:
     assert np.array_equal(x, pt.SampleElimination(2, toroidal=True, rng=2).sample(1000))
     with pytest.raises(ParameterError, match="factor"):
         pt.SampleElimination(2, factor=1.0)
+
+
+def test_lloyd_converges_and_warns_on_budget() -> None:
+    import warnings
+
+    x, rep = pt.Lloyd(iterations=300, tolerance=0.02, rng=1).run(512)
+    assert x.shape == (512, 2) and rep["converged"] and rep["max_shift"] < 0.02
+    hexagonal = 5 / (18 * np.sqrt(3)) / 512
+    assert rep["energy"] < 1.05 * hexagonal
+    assert neighbors.relative_radius(x) > 0.6
+    with pytest.warns(pt.ConvergenceWarning, match="budget"):
+        pt.Lloyd(iterations=2, rng=1).sample(200)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert pt.Lloyd(iterations=0, rng=1).sample(50).shape == (50, 2)
+    with pytest.raises(ParameterError, match="iterations"):
+        pt.Lloyd(iterations=-1)
+    with pytest.raises(ParameterError):
+        pt.Lloyd(rng=1).sample(2)

@@ -26,6 +26,7 @@ __all__ = [
     "PoissonDisk",
     "SampleElimination",
     "ForcedRandom",
+    "Lloyd",
 ]
 
 
@@ -483,3 +484,79 @@ class ForcedRandom(Sampler):
 
     def _sample(self, n: int) -> np.ndarray:
         return _core.forced_random(self.seed or 0, n)
+
+
+class Lloyd(Sampler):
+    """Lloyd relaxation to a centroidal Voronoi tessellation on the 2D torus.
+
+    Starts from seeded white noise; each iteration moves every point to the
+    centroid of its exact Voronoi cell (Delaunay of the point and its periodic
+    copies). Stops after ``iterations`` or when the largest move is below
+    ``tolerance`` mean spacings. A run that stops on the budget warns
+    (:class:`~pointillist.ConvergenceWarning`); Ctrl-C stops it.
+
+    References
+    ----------
+    .. [1] S. Lloyd (1982). Least squares quantization in PCM. IEEE Trans. Inf. Theory 28(2):129–137.
+    .. [2] Q. Du, V. Faber, M. Gunzburger (1999). Centroidal Voronoi tessellations:
+       applications and algorithms. SIAM Review 41(4):637–676.
+    """
+
+    name = "lloyd"
+    randomizations = ("random",)
+
+    def __init__(
+        self,
+        dim: int = 2,
+        *,
+        iterations: int = 200,
+        tolerance: float = 0.02,
+        progress: bool = False,
+        rng: RngLike = None,
+    ) -> None:
+        self.dim = _dim2(self.name, dim)
+        self.iterations = _as_int("iterations", iterations)
+        if self.iterations < 0:
+            raise ParameterError(f"invalid iterations: {self.iterations} is negative; iterations must be >= 0")
+        self.tolerance = float(tolerance)
+        self.progress = bool(progress)
+        self._init_seed(rng, True)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim, "iterations": self.iterations, "tolerance": self.tolerance, "progress": self.progress}
+
+    def run(self, n: int) -> "tuple[np.ndarray, Dict[str, Any]]":
+        """``(points, report)``; the report has iterations, energy, max_shift, converged."""
+        import warnings
+
+        from pointillist.errors import ConvergenceWarning
+
+        n = _as_int("n", n)
+        bar = None
+        if self.progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=self.iterations, desc="lloyd", unit="it")
+
+        def tick(done: int) -> None:
+            if bar is not None:
+                bar.update(done - bar.n)
+
+        try:
+            x, (its, energy, shift, converged) = _core.lloyd(self.iterations, self.tolerance, self.seed or 0, n, tick)
+        finally:
+            if bar is not None:
+                bar.close()
+        report = {"iterations": its, "energy": energy, "max_shift": shift, "converged": converged}
+        if n and self.iterations and not converged:
+            warnings.warn(
+                f"Lloyd stopped on its budget of {its} iterations with a largest move of {shift:.3g} "
+                f"spacings (tolerance {self.tolerance}); raise iterations",
+                ConvergenceWarning,
+                stacklevel=2,
+            )
+        return x, report
+
+    def _sample(self, n: int) -> np.ndarray:
+        return self.run(n)[0]

@@ -11,6 +11,7 @@ from pointillist.pointset import (
     Grid,
     Hammersley,
     LatinHypercube,
+    Lloyd,
     MultiJittered,
     Pmj02,
     Pmj02bn,
@@ -60,5 +61,6 @@ ALL_SAMPLERS: Dict[str, Type[Sampler]] = {
         PoissonDisk,
         SampleElimination,
         ForcedRandom,
+        Lloyd,
     )
 }

@@ -23,6 +23,20 @@ where
     T: Send,
     F: Send + FnOnce(pointillist::cancel::Cancel<'_>) -> Result<T, pointillist::Error>,
 {
+    run_polling(py, f, || Ok(()))
+}
+
+/// [`run_cancellable`] that also calls `on_poll` (with the GIL) every 100 ms,
+/// e.g. to update a progress bar from a counter the worker advances.
+pub fn run_polling<T, F>(
+    py: Python<'_>,
+    f: F,
+    mut on_poll: impl FnMut() -> PyResult<()>,
+) -> PyResult<T>
+where
+    T: Send,
+    F: Send + FnOnce(pointillist::cancel::Cancel<'_>) -> Result<T, pointillist::Error>,
+{
     use std::sync::atomic::{AtomicBool, Ordering};
     use std::sync::mpsc::{channel, RecvTimeoutError};
     use std::time::Duration;
@@ -41,7 +55,7 @@ where
             match got {
                 Ok(r) => return r.map_err(|e| PyErr::from(CoreError(e))),
                 Err(RecvTimeoutError::Timeout) => {
-                    if let Err(e) = py.check_signals() {
+                    if let Err(e) = py.check_signals().and_then(|_| on_poll()) {
                         flag.store(true, Ordering::Relaxed);
                         let _ = py.detach(move || rx.recv());
                         return Err(e);

@@ -156,15 +156,91 @@ pub fn poisson_disk_fill<'py>(
 
 /// Exactly n points by weighted sample elimination.
 #[pyfunction]
-pub fn sample_elimination<'py>(py: Python<'py>, dim: i64, factor: f64, toroidal: bool, seed: u64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+pub fn sample_elimination<'py>(
+    py: Python<'py>,
+    dim: i64,
+    factor: f64,
+    toroidal: bool,
+    seed: u64,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     draw(py, n, || {
         let d = pointillist::sampler::dim_arg(dim)?;
-        Ok(Box::new(pointillist::pointset::SampleElimination::new(d, factor, toroidal, Seed(seed))?) as Box<dyn Sampler>)
+        Ok(Box::new(pointillist::pointset::SampleElimination::new(
+            d,
+            factor,
+            toroidal,
+            Seed(seed),
+        )?) as Box<dyn Sampler>)
     })
 }
 
 /// Forced Random points (uniform density).
 #[pyfunction]
-pub fn forced_random<'py>(py: Python<'py>, seed: u64, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    draw(py, n, || Ok(Box::new(pointillist::pointset::ForcedRandom::new(Seed(seed))) as Box<dyn Sampler>))
+pub fn forced_random<'py>(
+    py: Python<'py>,
+    seed: u64,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    draw(py, n, || {
+        Ok(Box::new(pointillist::pointset::ForcedRandom::new(Seed(seed))) as Box<dyn Sampler>)
+    })
+}
+
+/// Lloyd relaxation on the torus: `(points, (iterations, energy, max_shift, converged))`.
+/// `progress(iteration)` is called about every 100 ms with the GIL held.
+#[pyfunction]
+#[pyo3(signature = (iterations, tolerance, seed, n, progress=None))]
+#[allow(clippy::type_complexity)]
+pub fn lloyd<'py>(
+    py: Python<'py>,
+    iterations: u32,
+    tolerance: f64,
+    seed: u64,
+    n: i128,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, (u32, f64, f64, bool))> {
+    use std::sync::atomic::{AtomicU32, Ordering};
+    let s = pointillist::pointset::Lloyd::new(iterations, tolerance, Seed(seed))
+        .map_err(crate::errors::py_err)?;
+    let n = count(n).map_err(crate::errors::py_err)?;
+    let done = AtomicU32::new(0);
+    let done_ref = &done;
+    let (p, r) = crate::detach::run_polling(
+        py,
+        move |c| {
+            if n == 0 {
+                let empty = pointillist::points::PointSet {
+                    data: vec![],
+                    dim: 2,
+                    domain: pointillist::points::Domain::UnitCube,
+                };
+                return Ok((
+                    empty,
+                    pointillist::pointset::RelaxationReport {
+                        iterations: 0,
+                        energy: 0.0,
+                        max_shift: 0.0,
+                        converged: true,
+                    },
+                ));
+            }
+            s.run(
+                n,
+                &mut |it, _| {
+                    done_ref.store(it, Ordering::Relaxed);
+                    true
+                },
+                c,
+            )
+        },
+        || match &progress {
+            Some(cb) => cb.call1((done.load(Ordering::Relaxed),)).map(|_| ()),
+            None => Ok(()),
+        },
+    )?;
+    Ok((
+        to_numpy(py, p.data, 2)?,
+        (r.iterations, r.energy, r.max_shift, r.converged),
+    ))
 }

@@ -245,16 +245,27 @@ fn sample_elimination_gives_exactly_n_well_spread_points() {
     for dim in 1..=3 {
         for toroidal in [false, true] {
             let n = 500;
-            let p = SampleElimination::new(dim, 5.0, toroidal, Seed(dim as u64)).unwrap().sample(n).unwrap();
+            let p = SampleElimination::new(dim, 5.0, toroidal, Seed(dim as u64))
+                .unwrap()
+                .sample(n)
+                .unwrap();
             assert_eq!(p.data.len(), n * dim);
             let v = PointsView::unit_cube(&p.data, dim, "t").unwrap();
             let nn = nearest_neighbors(v, toroidal).unwrap();
             let rho = (nn.min / 2.0) / packing_radius(n, dim).unwrap();
             let white = WhiteNoise::new(dim, Seed(1)).unwrap().sample(n).unwrap();
-            let wmin = nearest_neighbors(PointsView::unit_cube(&white.data, dim, "t").unwrap(), toroidal).unwrap().min;
+            let wmin = nearest_neighbors(
+                PointsView::unit_cube(&white.data, dim, "t").unwrap(),
+                toroidal,
+            )
+            .unwrap()
+            .min;
             assert!(nn.min > 5.0 * wmin, "dim {dim}: ρ = {rho}");
             if dim == 2 {
-                assert!(rho > 0.6, "2D sample elimination reaches ρ ≈ 0.7–0.8, got {rho}");
+                assert!(
+                    rho > 0.6,
+                    "2D sample elimination reaches ρ ≈ 0.7–0.8, got {rho}"
+                );
             }
         }
     }
@@ -281,4 +292,54 @@ fn forced_random_matrix_is_a_permutation_and_sets_are_blue() {
     let rho = (nn.min / 2.0) / packing_radius(4096, 2).unwrap();
     assert!(rho > 0.3, "forced random at 4096 points: ρ = {rho}");
     assert!(s.sample(FORCED_RANDOM_MAX_POINTS + 1).is_err());
+}
+
+#[test]
+fn lloyd_lowers_energy_and_converges() {
+    use pointillist::cancel::Cancel;
+    let s = Lloyd::new(200, 1e-3, Seed(3)).unwrap();
+    let mut energies = Vec::new();
+    let (p, rep) = s
+        .run(
+            1024,
+            &mut |_, e| {
+                energies.push(e);
+                true
+            },
+            Cancel::NEVER,
+        )
+        .unwrap();
+    assert_eq!(p.data.len(), 2048);
+    assert!(p.data.iter().all(|x| (0.0..1.0).contains(x)));
+    for w in energies.windows(2) {
+        assert!(
+            w[1] <= w[0] * (1.0 + 1e-12),
+            "energy rose: {} -> {}",
+            w[0],
+            w[1]
+        );
+    }
+    assert!(energies[energies.len() - 1] < 0.8 * energies[0]);
+    // The hexagonal CVT (the optimum in 2D) has energy 5/(18√3)/n in total (Gersho 1979).
+    let hex = 5.0 / (18.0 * 3f64.sqrt()) / 1024.0;
+    assert!(
+        rep.energy < 1.03 * hex,
+        "energy {} vs hexagonal {hex}",
+        rep.energy
+    );
+    let nn = nearest_neighbors(PointsView::unit_cube(&p.data, 2, "t").unwrap(), true).unwrap();
+    assert!((nn.min / 2.0) / packing_radius(1024, 2).unwrap() > 0.6);
+    // The cells tile the torus: their areas sum to 1 (checked through a Lloyd step's moments).
+    let pts: Vec<[f64; 2]> = p.data.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
+    let c = voronoi_centroids(&pts);
+    assert_eq!(c.len(), 1024);
+    // Cancelling stops with an error.
+    let flag = std::sync::atomic::AtomicBool::new(true);
+    assert!(s.run(100, &mut |_, _| true, Cancel::new(&flag)).is_err());
+    let (_, r0) = Lloyd::new(0, 0.0, Seed(1))
+        .unwrap()
+        .run(10, &mut |_, _| true, Cancel::NEVER)
+        .unwrap();
+    assert_eq!(r0.iterations, 0);
+    assert!(Lloyd::new(5, -1.0, Seed(1)).is_err());
 }

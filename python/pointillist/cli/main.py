@@ -81,6 +81,7 @@ def _build(args: argparse.Namespace) -> Any:
         "candidates": args.candidates,
         "toroidal": args.toroidal or None,
         "factor": args.factor,
+        "iterations": args.iterations,
     }
     for pname, p in params.items():
         if pname in ("self", "rng"):
@@ -95,7 +96,7 @@ def _build(args: argparse.Namespace) -> Any:
     unused = [
         k
         for k in ("scramble", "order", "base", "bases", "korobov", "generating_vector", "alpha", "matrices",
-                  "rho", "radius", "method", "candidates", "factor")
+                  "rho", "radius", "method", "candidates", "factor", "iterations")
         if getattr(args, k) is not None and k not in params and not (k == "scramble" and "randomize" in params)
     ]
     if unused:
@@ -310,6 +311,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--candidates", type=int, default=None, help="Bridson candidates per active point (poisson_disk, 30)")
     p.add_argument("--toroidal", action="store_true", help="distances on the torus (poisson_disk, sample_elimination)")
     p.add_argument("--factor", type=float, default=None, help="candidates per point (sample_elimination, 5)")
+    p.add_argument("--iterations", type=int, default=None, help="relaxation budget (lloyd, 200)")
     p.add_argument("-o", "--output", required=True, help="output file; the extension picks the format")
     p.set_defaults(func=_cmd_sample)
 

@@ -75,6 +75,10 @@ impl Sampler for ForcedRandom {
             data.push((x - x.floor()).min(ONE_MINUS_EPSILON));
             data.push((y - y.floor()).min(ONE_MINUS_EPSILON));
         }
-        Ok(PointSet { data, dim: 2, domain: Domain::UnitCube })
+        Ok(PointSet {
+            data,
+            dim: 2,
+            domain: Domain::UnitCube,
+        })
     }
 }

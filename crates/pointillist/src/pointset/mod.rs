@@ -4,11 +4,12 @@ mod forced_random;
 mod grid;
 mod hammersley;
 mod latin_hypercube;
+mod lloyd;
 mod multi_jitter;
 mod pmj;
 mod poisson_disk;
-mod sample_elimination;
 mod rank1_lattice;
+mod sample_elimination;
 mod stratified;
 mod white_noise;
 
@@ -16,11 +17,12 @@ pub use forced_random::{pixel_of_rank, ForcedRandom, FORCED_RANDOM_MAX_POINTS};
 pub use grid::Grid;
 pub use hammersley::Hammersley;
 pub use latin_hypercube::LatinHypercube;
+pub use lloyd::{centroids as voronoi_centroids, Lloyd, Report as RelaxationReport};
 pub use multi_jitter::{grid_shape, CorrelatedMultiJittered, MultiJittered};
 pub use pmj::{Pmj02, PMJ_MAX_POINTS};
-pub use sample_elimination::SampleElimination;
 pub use poisson_disk::{PoissonDisk, PoissonMethod, PoissonRadius, POISSON_MAX_CELLS};
 pub use rank1_lattice::{fibonacci_numbers, FibonacciLattice, Rank1Lattice};
+pub use sample_elimination::SampleElimination;
 pub use stratified::Stratified;
 pub use white_noise::WhiteNoise;
 

@@ -31,12 +31,24 @@ impl SampleElimination {
     /// dim outside 1..=8 or factor outside [1.5, 100].
     pub fn new(dim: usize, factor: f64, toroidal: bool, seed: Seed) -> Result<Self, Error> {
         if !(1..=8).contains(&dim) {
-            return Err(Error::Dim { sampler: "sample_elimination", dim, max: 8 });
+            return Err(Error::Dim {
+                sampler: "sample_elimination",
+                dim,
+                max: 8,
+            });
         }
         if !(1.5..=100.0).contains(&factor) {
-            return Err(Error::param("factor", format!("{factor} is outside [1.5, 100]")));
+            return Err(Error::param(
+                "factor",
+                format!("{factor} is outside [1.5, 100]"),
+            ));
         }
-        Ok(SampleElimination { dim, factor, toroidal, seed })
+        Ok(SampleElimination {
+            dim,
+            factor,
+            toroidal,
+            seed,
+        })
     }
 }
 
@@ -50,7 +62,11 @@ struct Heap {
 impl Heap {
     fn new(w: Vec<f64>) -> Heap {
         let n = w.len();
-        let mut h = Heap { heap: (0..n as u32).collect(), pos: (0..n as u32).collect(), w };
+        let mut h = Heap {
+            heap: (0..n as u32).collect(),
+            pos: (0..n as u32).collect(),
+            w,
+        };
         for i in (0..n / 2).rev() {
             h.down(i);
         }
@@ -114,11 +130,18 @@ impl Sampler for SampleElimination {
     fn sample(&self, n: usize) -> Result<PointSet, Error> {
         let d = self.dim;
         if n == 0 {
-            return Ok(PointSet { data: vec![], dim: d, domain: Domain::UnitCube });
+            return Ok(PointSet {
+                data: vec![],
+                dim: d,
+                domain: Domain::UnitCube,
+            });
         }
         let m = ((n as f64) * self.factor).ceil() as usize;
         if m > 1 << 26 {
-            return Err(Error::param("n", format!("{m} candidates exceed the limit 2^26; lower n or factor")));
+            return Err(Error::param(
+                "n",
+                format!("{m} candidates exceed the limit 2^26; lower n or factor"),
+            ));
         }
         let mut rng = self.seed.rng(Stream::Block, 0);
         let cand: Vec<f64> = (0..m * d).map(|_| next_f64(&mut rng)).collect();
@@ -141,9 +164,14 @@ impl Sampler for SampleElimination {
             s
         };
         // Neighbour lists within 2 r_max from a uniform cell grid.
-        let g = ((1.0 / reach).floor() as usize).clamp(1, (m as f64).powf(1.0 / d as f64).ceil() as usize + 1);
+        let g = ((1.0 / reach).floor() as usize)
+            .clamp(1, (m as f64).powf(1.0 / d as f64).ceil() as usize + 1);
         let cells = g.pow(d as u32);
-        let cell_of = |i: usize| -> Vec<usize> { (0..d).map(|k| ((cand[i * d + k] * g as f64) as usize).min(g - 1)).collect() };
+        let cell_of = |i: usize| -> Vec<usize> {
+            (0..d)
+                .map(|k| ((cand[i * d + k] * g as f64) as usize).min(g - 1))
+                .collect()
+        };
         let flat = |c: &[i64]| -> Option<usize> {
             let mut idx = 0usize;
             for &v in c {
@@ -159,7 +187,9 @@ impl Sampler for SampleElimination {
             Some(idx)
         };
         let mut start = vec![0u32; cells + 1];
-        let ids: Vec<usize> = (0..m).map(|i| flat(&cell_of(i).iter().map(|&v| v as i64).collect::<Vec<_>>()).unwrap()).collect();
+        let ids: Vec<usize> = (0..m)
+            .map(|i| flat(&cell_of(i).iter().map(|&v| v as i64).collect::<Vec<_>>()).unwrap())
+            .collect();
         for &c in &ids {
             start[c + 1] += 1;
         }
@@ -210,7 +240,10 @@ impl Sampler for SampleElimination {
                 }
             }
         }
-        let w: Vec<f64> = neighbours.iter().map(|l| l.iter().map(|&(_, x)| x).sum()).collect();
+        let w: Vec<f64> = neighbours
+            .iter()
+            .map(|l| l.iter().map(|&(_, x)| x).sum())
+            .collect();
         let mut heap = Heap::new(w);
         let mut alive = vec![true; m];
         for _ in n..m {
@@ -224,6 +257,10 @@ impl Sampler for SampleElimination {
         for i in (0..m).filter(|&i| alive[i]) {
             data.extend_from_slice(&cand[i * d..(i + 1) * d]);
         }
-        Ok(PointSet { data, dim: d, domain: Domain::UnitCube })
+        Ok(PointSet {
+            data,
+            dim: d,
+            domain: Domain::UnitCube,
+        })
     }
 }

@@ -1,0 +1,246 @@
+//! Lloyd relaxation to a centroidal Voronoi tessellation on the 2D torus.
+//!
+//! Lloyd 1982, "Least squares quantization in PCM", IEEE Trans. Inf. Theory
+//! 28(2); Du, Faber, Gunzburger 1999, "Centroidal Voronoi tessellations",
+//! SIAM Review 41(4). Each iteration moves every point to the centroid of
+//! its Voronoi cell; the CVT energy `E = Σ_i ∫_{V_i} |x − p_i|² dx` never
+//! increases. Cells are exact polygons on the unit torus: the points and
+//! their eight periodic copies are triangulated (Delaunay, `delaunator`),
+//! and each cell is the polygon of the circumcentres around its point.
+//!
+//! Starts from seeded white noise and stops after `iterations` or when the
+//! largest centroid shift falls below `tolerance` (in units of the mean
+//! spacing 1/√n).
+
+use crate::cancel::Cancel;
+use crate::error::Error;
+use crate::points::{Domain, PointSet};
+use crate::sampler::{Sampler, ONE_MINUS_EPSILON};
+use crate::seed::{next_f64, Seed, Stream};
+use delaunator::{next_halfedge, prev_halfedge, triangulate, Point, EMPTY};
+
+/// What a relaxation did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Report {
+    /// Iterations run.
+    pub iterations: u32,
+    /// CVT energy of the returned points' cells (before their last move
+    /// for the final iteration's cells).
+    pub energy: f64,
+    /// Largest centroid shift of the last iteration, in units of 1/√n.
+    pub max_shift: f64,
+    /// Whether the shift fell below the tolerance.
+    pub converged: bool,
+}
+
+/// Lloyd relaxation on the torus.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lloyd {
+    iterations: u32,
+    tolerance: f64,
+    seed: Seed,
+}
+
+impl Lloyd {
+    /// `iterations` ≥ 0 (0 returns the white-noise start), `tolerance` ≥ 0.
+    ///
+    /// # Errors
+    /// A negative or non-finite tolerance.
+    pub fn new(iterations: u32, tolerance: f64, seed: Seed) -> Result<Self, Error> {
+        if !(tolerance >= 0.0 && tolerance.is_finite()) {
+            return Err(Error::param(
+                "tolerance",
+                format!("{tolerance} is not a finite value >= 0"),
+            ));
+        }
+        Ok(Lloyd {
+            iterations,
+            tolerance,
+            seed,
+        })
+    }
+
+    /// Runs the relaxation, calling `observer(iteration, energy)` after each
+    /// iteration (returning false stops early) and polling `cancel`.
+    ///
+    /// # Errors
+    /// n < 3 (no tessellation), n ≥ 2^26, or [`Error::Cancelled`].
+    pub fn run(
+        &self,
+        n: usize,
+        observer: &mut dyn FnMut(u32, f64) -> bool,
+        cancel: Cancel<'_>,
+    ) -> Result<(PointSet, Report), Error> {
+        if n < 3 || n >= 1 << 26 {
+            return Err(Error::param(
+                "n",
+                format!("Lloyd relaxation needs 3 <= n < 2^26, got {n}"),
+            ));
+        }
+        let mut rng = self.seed.rng(Stream::Block, 0);
+        let mut pts: Vec<[f64; 2]> = (0..n)
+            .map(|_| [next_f64(&mut rng), next_f64(&mut rng)])
+            .collect();
+        let spacing = 1.0 / (n as f64).sqrt();
+        let mut report = Report {
+            iterations: 0,
+            energy: f64::NAN,
+            max_shift: f64::INFINITY,
+            converged: false,
+        };
+        for it in 0..self.iterations {
+            cancel.check()?;
+            let cells = centroids(&pts);
+            let mut shift: f64 = 0.0;
+            let mut energy = 0.0;
+            for (p, (c, e)) in pts.iter_mut().zip(cells) {
+                let (dx, dy) = (c[0] - p[0], c[1] - p[1]);
+                shift = shift.max((dx * dx + dy * dy).sqrt());
+                energy += e;
+                *p = [wrap(c[0]), wrap(c[1])];
+            }
+            report = Report {
+                iterations: it + 1,
+                energy,
+                max_shift: shift / spacing,
+                converged: shift / spacing < self.tolerance,
+            };
+            if report.converged || !observer(it + 1, energy) {
+                break;
+            }
+        }
+        let data = pts.iter().flat_map(|p| [p[0], p[1]]).collect();
+        Ok((
+            PointSet {
+                data,
+                dim: 2,
+                domain: Domain::UnitCube,
+            },
+            report,
+        ))
+    }
+}
+
+fn wrap(x: f64) -> f64 {
+    (x - x.floor()).min(ONE_MINUS_EPSILON)
+}
+
+/// For each point: the centroid of its toroidal Voronoi cell (unwrapped, near
+/// the point) and the cell's second moment about the point.
+pub fn centroids(pts: &[[f64; 2]]) -> Vec<([f64; 2], f64)> {
+    let n = pts.len();
+    // The central tile first, then the eight shifted copies.
+    let mut all = Vec::with_capacity(9 * n);
+    for p in pts {
+        all.push(Point { x: p[0], y: p[1] });
+    }
+    for (sx, sy) in [
+        (-1.0, -1.0),
+        (-1.0, 0.0),
+        (-1.0, 1.0),
+        (0.0, -1.0),
+        (0.0, 1.0),
+        (1.0, -1.0),
+        (1.0, 0.0),
+        (1.0, 1.0),
+    ] {
+        for p in pts {
+            all.push(Point {
+                x: p[0] + sx,
+                y: p[1] + sy,
+            });
+        }
+    }
+    let t = triangulate(&all);
+    let ntri = t.triangles.len() / 3;
+    let circ: Vec<[f64; 2]> = (0..ntri)
+        .map(|k| {
+            let (a, b, c) = (
+                &all[t.triangles[3 * k]],
+                &all[t.triangles[3 * k + 1]],
+                &all[t.triangles[3 * k + 2]],
+            );
+            let d = 2.0 * (a.x * (b.y - c.y) + b.x * (c.y - a.y) + c.x * (a.y - b.y));
+            let (a2, b2, c2) = (
+                a.x * a.x + a.y * a.y,
+                b.x * b.x + b.y * b.y,
+                c.x * c.x + c.y * c.y,
+            );
+            [
+                (a2 * (b.y - c.y) + b2 * (c.y - a.y) + c2 * (a.y - b.y)) / d,
+                (a2 * (c.x - b.x) + b2 * (a.x - c.x) + c2 * (b.x - a.x)) / d,
+            ]
+        })
+        .collect();
+    // One outgoing half-edge per central point.
+    let mut start = vec![EMPTY; n];
+    for (e, &v) in t.triangles.iter().enumerate() {
+        if v < n && start[v] == EMPTY {
+            start[v] = e;
+        }
+    }
+    (0..n)
+        .map(|i| {
+            let p = pts[i];
+            // Walk the triangles around point i (it is interior: copies surround it).
+            let mut poly: Vec<[f64; 2]> = Vec::new();
+            let e0 = start[i];
+            let mut e = e0;
+            loop {
+                poly.push(circ[e / 3]);
+                let opp = t.halfedges[prev_halfedge(e)];
+                if opp == EMPTY {
+                    break;
+                }
+                e = opp;
+                if e == e0 || poly.len() > 64 {
+                    break;
+                }
+            }
+            let _ = next_halfedge;
+            polygon_moments(&poly, p)
+        })
+        .collect()
+}
+
+/// Centroid of a simple polygon and its second moment ∫|x − p|² about `p`.
+fn polygon_moments(poly: &[[f64; 2]], p: [f64; 2]) -> ([f64; 2], f64) {
+    let (mut area, mut cx, mut cy, mut ixx) = (0.0, 0.0, 0.0, 0.0);
+    let m = poly.len();
+    for k in 0..m {
+        let (x0, y0) = (poly[k][0] - p[0], poly[k][1] - p[1]);
+        let (x1, y1) = (poly[(k + 1) % m][0] - p[0], poly[(k + 1) % m][1] - p[1]);
+        let cr = x0 * y1 - x1 * y0;
+        area += cr;
+        cx += (x0 + x1) * cr;
+        cy += (y0 + y1) * cr;
+        ixx += (x0 * x0 + x0 * x1 + x1 * x1 + y0 * y0 + y0 * y1 + y1 * y1) * cr;
+    }
+    area *= 0.5;
+    if area.abs() < 1e-300 {
+        return (p, 0.0);
+    }
+    (
+        [p[0] + cx / (6.0 * area), p[1] + cy / (6.0 * area)],
+        (ixx / 12.0).abs(),
+    )
+}
+
+impl Sampler for Lloyd {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn name(&self) -> &'static str {
+        "lloyd"
+    }
+    fn sample(&self, n: usize) -> Result<PointSet, Error> {
+        if n == 0 {
+            return Ok(PointSet {
+                data: vec![],
+                dim: 2,
+                domain: Domain::UnitCube,
+            });
+        }
+        Ok(self.run(n, &mut |_, _| true, Cancel::NEVER)?.0)
+    }
+}
