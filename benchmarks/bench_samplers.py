@@ -44,6 +44,8 @@ def main() -> None:
     row("pmj02 4,096", best(lambda: pt.Pmj02(rng=1).sample(4096)), target="< 5 ms")
     row("pmj02bn 4,096", best(lambda: pt.Pmj02bn(rng=1).sample(4096)), target="< 100 ms")
     row("sample elimination 4,096 (5x candidates)", best(lambda: pt.SampleElimination(2, rng=1).sample(4096), repeat=3))
+    row("Gaussian blue noise 4,096, 300 iterations", best(lambda: pt.GaussianBlueNoise(rng=1).sample(4096), repeat=1), target="< 2 s")
+    row("Lloyd 4,096 to 0.02 spacings", best(lambda: pt.Lloyd(iterations=1000, rng=1).sample(4096), repeat=1))
     row("correlated multi-jittered 10^6", best(lambda: pt.CorrelatedMultiJittered(rng=1).sample(10**6), repeat=2))
 
 

@@ -28,6 +28,7 @@ FACTORIES = {
     "sample_elimination": (lambda rng: pt.SampleElimination(2, toroidal=True, rng=rng), 100),
     "forced_random": (lambda rng: pt.ForcedRandom(rng=rng), 100),
     "lloyd": (lambda rng: pt.Lloyd(iterations=500, tolerance=0.05, rng=rng), 100),
+    "gaussian_blue_noise": (lambda rng: pt.GaussianBlueNoise(iterations=30, rng=rng), 100),
     "poisson_disk": (lambda rng: pt.PoissonDisk(2, rho=0.7, toroidal=True, rng=rng), 100),
 }
 

@@ -96,3 +96,15 @@ def test_lloyd_converges_and_warns_on_budget() -> None:
         pt.Lloyd(iterations=-1)
     with pytest.raises(ParameterError):
         pt.Lloyd(rng=1).sample(2)
+
+
+def test_gaussian_blue_noise_is_blue() -> None:
+    from pointillist.metrics import spectrum
+
+    x, rep = pt.GaussianBlueNoise(iterations=200, rng=3).run(1024)
+    assert x.shape == (1024, 2) and rep["iterations"] == 200
+    prof = spectrum.radial_profile(spectrum.power_spectrum(x, resolution=64))
+    assert prof.mean[:10].mean() < 0.01
+    assert neighbors.nearest_neighbors(x).mean > 1.4 * neighbors.nearest_neighbors(pt.WhiteNoise(2, rng=1).sample(1024)).mean
+    with pytest.raises(ParameterError, match="sigma"):
+        pt.GaussianBlueNoise(sigma=0, rng=1).sample(10)

@@ -27,6 +27,7 @@ __all__ = [
     "SampleElimination",
     "ForcedRandom",
     "Lloyd",
+    "GaussianBlueNoise",
 ]
 
 
@@ -557,6 +558,81 @@ class Lloyd(Sampler):
                 stacklevel=2,
             )
         return x, report
+
+    def _sample(self, n: int) -> np.ndarray:
+        return self.run(n)[0]
+
+
+class GaussianBlueNoise(Sampler):
+    """Gaussian blue noise (2D): gradient descent from white noise on a Gaussian
+    kernel energy, with the uniform density's attraction on the square
+    (``toroidal=False``) or on the torus.
+
+    Parameters
+    ----------
+    iterations : int
+        Gradient steps (300: about 2 s for 4,096 points on 2 cores; more
+        iterations keep raising the minimum distance).
+    sigma : float
+        Kernel (filter) width in mean spacings (1, the reference code's default).
+    step : float
+        Step size (0.25, as the reference code).
+
+    References
+    ----------
+    .. [1] A. G. M. Ahmed, J. Ren, P. Wonka (2022). Gaussian blue noise. ACM TOG 41(6):260.
+    """
+
+    name = "gaussian_blue_noise"
+    randomizations = ("random",)
+
+    def __init__(
+        self,
+        dim: int = 2,
+        *,
+        iterations: int = 300,
+        sigma: float = 1.0,
+        step: float = 0.25,
+        toroidal: bool = True,
+        progress: bool = False,
+        rng: RngLike = None,
+    ) -> None:
+        self.dim = _dim2(self.name, dim)
+        self.iterations = _as_int("iterations", iterations)
+        if self.iterations < 0:
+            raise ParameterError(f"invalid iterations: {self.iterations} is negative; iterations must be >= 0")
+        self.sigma = float(sigma)
+        self.step = float(step)
+        self.toroidal = bool(toroidal)
+        self.progress = bool(progress)
+        self._init_seed(rng, True)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim, "iterations": self.iterations, "sigma": self.sigma, "step": self.step,
+                "toroidal": self.toroidal, "progress": self.progress}
+
+    def run(self, n: int) -> "tuple[np.ndarray, Dict[str, Any]]":
+        """``(points, report)``; the report has iterations and the final pair energy."""
+        n = _as_int("n", n)
+        bar = None
+        if self.progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=self.iterations, desc="gaussian blue noise", unit="it")
+
+        def tick(done: int) -> None:
+            if bar is not None:
+                bar.update(done - bar.n)
+
+        try:
+            x, (its, energy, shift, _) = _core.gaussian_blue_noise(
+                self.iterations, self.sigma, self.step, self.toroidal, self.seed or 0, n, tick
+            )
+        finally:
+            if bar is not None:
+                bar.close()
+        return x, {"iterations": its, "energy": energy, "max_shift": shift}
 
     def _sample(self, n: int) -> np.ndarray:
         return self.run(n)[0]

@@ -8,6 +8,7 @@ from pointillist.pointset import (
     CorrelatedMultiJittered,
     Fibonacci,
     ForcedRandom,
+    GaussianBlueNoise,
     Grid,
     Hammersley,
     LatinHypercube,
@@ -62,5 +63,6 @@ ALL_SAMPLERS: Dict[str, Type[Sampler]] = {
         SampleElimination,
         ForcedRandom,
         Lloyd,
+        GaussianBlueNoise,
     )
 }

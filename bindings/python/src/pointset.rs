@@ -244,3 +244,68 @@ pub fn lloyd<'py>(
         (r.iterations, r.energy, r.max_shift, r.converged),
     ))
 }
+
+/// Gaussian blue noise: `(points, (iterations, energy, max_shift, converged))`.
+#[pyfunction]
+#[pyo3(signature = (iterations, sigma, step, toroidal, seed, n, progress=None))]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
+pub fn gaussian_blue_noise<'py>(
+    py: Python<'py>,
+    iterations: u32,
+    sigma: f64,
+    step: f64,
+    toroidal: bool,
+    seed: u64,
+    n: i128,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, (u32, f64, f64, bool))> {
+    use std::sync::atomic::{AtomicU32, Ordering};
+    let s = pointillist::pointset::GaussianBlueNoise::new(
+        iterations,
+        sigma,
+        step,
+        toroidal,
+        Seed(seed),
+    )
+    .map_err(crate::errors::py_err)?;
+    let n = count(n).map_err(crate::errors::py_err)?;
+    let done = AtomicU32::new(0);
+    let done_ref = &done;
+    let (p, r) = crate::detach::run_polling(
+        py,
+        move |c| {
+            if n == 0 {
+                let empty = pointillist::points::PointSet {
+                    data: vec![],
+                    dim: 2,
+                    domain: pointillist::points::Domain::UnitCube,
+                };
+                return Ok((
+                    empty,
+                    pointillist::pointset::RelaxationReport {
+                        iterations: 0,
+                        energy: 0.0,
+                        max_shift: 0.0,
+                        converged: true,
+                    },
+                ));
+            }
+            s.run(
+                n,
+                &mut |it, _| {
+                    done_ref.store(it, Ordering::Relaxed);
+                    true
+                },
+                c,
+            )
+        },
+        || match &progress {
+            Some(cb) => cb.call1((done.load(Ordering::Relaxed),)).map(|_| ()),
+            None => Ok(()),
+        },
+    )?;
+    Ok((
+        to_numpy(py, p.data, 2)?,
+        (r.iterations, r.energy, r.max_shift, r.converged),
+    ))
+}

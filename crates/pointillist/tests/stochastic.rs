@@ -238,6 +238,12 @@ fn timings() {
     let t = Instant::now();
     let all = s.fill(s.distance(1_000_000).unwrap()).unwrap();
     println!("bridson 1e6: {:?} -> {} points", t.elapsed(), all.len() / 2);
+    let t = Instant::now();
+    GaussianBlueNoise::new(300, 1.0, 0.25, true, Seed(1))
+        .unwrap()
+        .sample(4096)
+        .unwrap();
+    println!("gbn 4096 x 300 iterations: {:?}", t.elapsed());
 }
 
 #[test]
@@ -342,4 +348,67 @@ fn lloyd_lowers_energy_and_converges() {
         .unwrap();
     assert_eq!(r0.iterations, 0);
     assert!(Lloyd::new(5, -1.0, Seed(1)).is_err());
+}
+
+#[test]
+fn gaussian_blue_noise_lowers_energy_and_low_frequency_power() {
+    use pointillist::cancel::Cancel;
+    use pointillist::metrics::spectrum::{power_spectrum, radial_profile, SpectrumConfig};
+    for toroidal in [true, false] {
+        let s = GaussianBlueNoise::new(300, 1.0, 0.25, toroidal, Seed(4)).unwrap();
+        let mut energies = Vec::new();
+        let (p, rep) = s
+            .run(
+                1024,
+                &mut |_, e| {
+                    energies.push(e);
+                    true
+                },
+                Cancel::NEVER,
+            )
+            .unwrap();
+        assert_eq!(rep.iterations, 300);
+        let (first, last) = (energies[0], energies[energies.len() - 1]);
+        assert!(last < 0.9 * first, "toroidal {toroidal}: {first} -> {last}");
+        assert!(p.data.iter().all(|x| (0.0..1.0).contains(x)));
+        let v = PointsView::unit_cube(&p.data, 2, "t").unwrap();
+        // A soft repulsion: the mean spacing is even (white noise: ≈ 0.47), the minimum less so.
+        let mean =
+            (nearest_neighbors(v, toroidal).unwrap().mean / 2.0) / packing_radius(1024, 2).unwrap();
+        assert!(
+            mean > 0.7,
+            "toroidal {toroidal}: mean relative nearest-neighbour radius {mean}"
+        );
+        if toroidal {
+            let spec = power_spectrum(
+                &[v],
+                &SpectrumConfig {
+                    resolution: 64,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            let prof = radial_profile(&spec);
+            let low = prof.mean[..12].iter().sum::<f64>() / 12.0;
+            assert!(low < 0.01, "low-frequency power {low}");
+        }
+    }
+    // Same result on one thread as on several (Jacobi updates).
+    let a = GaussianBlueNoise::new(20, 1.0, 0.25, true, Seed(1))
+        .unwrap()
+        .sample(500)
+        .unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let b = pool.install(|| {
+        GaussianBlueNoise::new(20, 1.0, 0.25, true, Seed(1))
+            .unwrap()
+            .sample(500)
+            .unwrap()
+    });
+    assert_eq!(a, b);
+    assert!(GaussianBlueNoise::new(10, 0.0, 0.25, true, Seed(1)).is_err());
+    assert!(GaussianBlueNoise::new(10, 1.0, 0.0, true, Seed(1)).is_err());
 }

@@ -311,7 +311,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--candidates", type=int, default=None, help="Bridson candidates per active point (poisson_disk, 30)")
     p.add_argument("--toroidal", action="store_true", help="distances on the torus (poisson_disk, sample_elimination)")
     p.add_argument("--factor", type=float, default=None, help="candidates per point (sample_elimination, 5)")
-    p.add_argument("--iterations", type=int, default=None, help="relaxation budget (lloyd, 200)")
+    p.add_argument("--iterations", type=int, default=None, help="relaxation budget (lloyd 200, gaussian_blue_noise 300)")
     p.add_argument("-o", "--output", required=True, help="output file; the extension picks the format")
     p.set_defaults(func=_cmd_sample)
 

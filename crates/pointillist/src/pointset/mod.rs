@@ -1,6 +1,7 @@
 //! Whole-set samplers: the points depend on `n` (no random access).
 
 mod forced_random;
+mod gaussian_blue_noise;
 mod grid;
 mod hammersley;
 mod latin_hypercube;
@@ -14,6 +15,7 @@ mod stratified;
 mod white_noise;
 
 pub use forced_random::{pixel_of_rank, ForcedRandom, FORCED_RANDOM_MAX_POINTS};
+pub use gaussian_blue_noise::GaussianBlueNoise;
 pub use grid::Grid;
 pub use hammersley::Hammersley;
 pub use latin_hypercube::LatinHypercube;

@@ -1,0 +1,248 @@
+//! Gaussian blue noise (2D): gradient descent on a Gaussian kernel energy.
+//!
+//! Ahmed, Ren, Wonka 2022, "Gaussian Blue Noise", ACM TOG 41(6). The points
+//! minimise `E = Σ_{i≠j} k(p_i − p_j) − 2n Σ_i ∫ k(p_i − x) dx` with
+//! `k(r) = exp(−|r|² / (4 s²))` and `s = σ / √(2n)` (σ = 1 is the paper's
+//! filtering width in units of the mean spacing, halved in variance for
+//! the energy). Each iteration moves every point by `τ · (Σ_j (p_i − p_j)
+//! k_ij + 2n s³ √π ∇K)` with τ = 0.25 (Jacobi: all points from the previous
+//! positions, so the result does not depend on the thread count), where the
+//! second term is the attraction of the uniform density on the unit square
+//! (closed form with erf; absent on the torus, where it is constant).
+//! Kernel tails below 1e-6 are cut, and a cell grid finds the neighbours.
+
+use crate::cancel::Cancel;
+use crate::error::Error;
+use crate::points::{Domain, PointSet};
+use crate::pointset::RelaxationReport;
+use crate::sampler::{Sampler, ONE_MINUS_EPSILON};
+use crate::seed::{next_f64, Seed, Stream};
+use rayon::prelude::*;
+
+/// Gaussian blue noise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaussianBlueNoise {
+    iterations: u32,
+    sigma: f64,
+    step: f64,
+    toroidal: bool,
+    seed: Seed,
+}
+
+impl GaussianBlueNoise {
+    /// `iterations` gradient steps of size `step` (0.25 in the reference
+    /// code) with kernel width `sigma` (1, in mean spacings).
+    ///
+    /// # Errors
+    /// sigma outside (0, 4] or step outside (0, 1].
+    pub fn new(
+        iterations: u32,
+        sigma: f64,
+        step: f64,
+        toroidal: bool,
+        seed: Seed,
+    ) -> Result<Self, Error> {
+        if !(sigma > 0.0 && sigma <= 4.0) {
+            return Err(Error::param(
+                "sigma",
+                format!("{sigma} is outside (0, 4] (mean spacings)"),
+            ));
+        }
+        if !(step > 0.0 && step <= 1.0) {
+            return Err(Error::param("step", format!("{step} is outside (0, 1]")));
+        }
+        Ok(GaussianBlueNoise {
+            iterations,
+            sigma,
+            step,
+            toroidal,
+            seed,
+        })
+    }
+
+    /// Runs the descent; `observer(iteration, energy)` after each step
+    /// (false stops), `cancel` polled every iteration.
+    ///
+    /// # Errors
+    /// n outside 2..2^24, or [`Error::Cancelled`].
+    pub fn run(
+        &self,
+        n: usize,
+        observer: &mut dyn FnMut(u32, f64) -> bool,
+        cancel: Cancel<'_>,
+    ) -> Result<(PointSet, RelaxationReport), Error> {
+        if !(2..1 << 24).contains(&n) {
+            return Err(Error::param(
+                "n",
+                format!("Gaussian blue noise needs 2 <= n < 2^24, got {n}"),
+            ));
+        }
+        let mut rng = self.seed.rng(Stream::Block, 0);
+        let mut pts: Vec<[f64; 2]> = (0..n)
+            .map(|_| [next_f64(&mut rng), next_f64(&mut rng)])
+            .collect();
+        let s = self.sigma / (2.0 * n as f64).sqrt();
+        let inv4s2 = 1.0 / (4.0 * s * s);
+        // exp(−r²/(4s²)) < 1e-6 beyond this radius (forces below 1e-6 of
+        // the nearest neighbour's are dropped).
+        let cutoff = (4.0 * s * s * 13.82f64).sqrt();
+        // Cells of half the cutoff: a 5 × 5 block covers the disk more tightly than 3 × 3.
+        let g = ((2.0 / cutoff).floor() as usize).clamp(1, 8192);
+        let attraction = 2.0 * n as f64 * s * s * s * std::f64::consts::PI.sqrt();
+        let inv2s = 1.0 / (2.0 * s);
+        let mut report = RelaxationReport {
+            iterations: 0,
+            energy: f64::NAN,
+            max_shift: f64::NAN,
+            converged: true,
+        };
+        let spacing = 1.0 / (n as f64).sqrt();
+        for it in 0..self.iterations {
+            cancel.check()?;
+            let (start, order) = bin(&pts, g);
+            let cell = |p: [f64; 2]| -> (i64, i64) {
+                (
+                    ((p[0] * g as f64) as i64).min(g as i64 - 1),
+                    ((p[1] * g as f64) as i64).min(g as i64 - 1),
+                )
+            };
+            let reach: i64 = if g >= 5 { 2 } else { 0 };
+            let forces: Vec<([f64; 2], f64)> = (0..n)
+                .into_par_iter()
+                .map(|i| {
+                    let p = pts[i];
+                    let (cx, cy) = cell(p);
+                    let (mut fx, mut fy, mut e) = (0.0, 0.0, 0.0);
+                    let mut visit = |j: usize| {
+                        if j == i {
+                            return;
+                        }
+                        let q = pts[j];
+                        let (mut dx, mut dy) = (p[0] - q[0], p[1] - q[1]);
+                        if self.toroidal {
+                            dx -= dx.round();
+                            dy -= dy.round();
+                        }
+                        let rr = dx * dx + dy * dy;
+                        if rr < cutoff * cutoff {
+                            let k = (-rr * inv4s2).exp();
+                            fx += dx * k;
+                            fy += dy * k;
+                            e += k;
+                        }
+                    };
+                    if reach == 0 {
+                        (0..n).for_each(&mut visit);
+                    } else {
+                        for oy in -reach..=reach {
+                            for ox in -reach..=reach {
+                                let (mut x, mut y) = (cx + ox, cy + oy);
+                                if !self.toroidal
+                                    && (x < 0 || y < 0 || x >= g as i64 || y >= g as i64)
+                                {
+                                    continue;
+                                }
+                                x = x.rem_euclid(g as i64);
+                                y = y.rem_euclid(g as i64);
+                                let c = (y as usize) * g + x as usize;
+                                for &j in &order[start[c] as usize..start[c + 1] as usize] {
+                                    visit(j as usize);
+                                }
+                            }
+                        }
+                    }
+                    if !self.toroidal {
+                        let (l, r, b, t) = (
+                            p[0] * inv2s,
+                            (1.0 - p[0]) * inv2s,
+                            p[1] * inv2s,
+                            (1.0 - p[1]) * inv2s,
+                        );
+                        let ex = (-l * l).exp() - (-r * r).exp();
+                        let ey = (-b * b).exp() - (-t * t).exp();
+                        fx += attraction * (libm::erf(b) + libm::erf(t)) * ex;
+                        fy += attraction * (libm::erf(l) + libm::erf(r)) * ey;
+                    }
+                    ([fx, fy], e)
+                })
+                .collect();
+            let mut energy = 0.0;
+            let mut shift: f64 = 0.0;
+            for (p, (f, e)) in pts.iter_mut().zip(&forces) {
+                let (mx, my) = (self.step * f[0], self.step * f[1]);
+                shift = shift.max((mx * mx + my * my).sqrt());
+                let (mut x, mut y) = (p[0] + mx, p[1] + my);
+                if self.toroidal {
+                    x -= x.floor();
+                    y -= y.floor();
+                }
+                *p = [
+                    x.clamp(0.0, ONE_MINUS_EPSILON),
+                    y.clamp(0.0, ONE_MINUS_EPSILON),
+                ];
+                energy += e;
+            }
+            report = RelaxationReport {
+                iterations: it + 1,
+                energy,
+                max_shift: shift / spacing,
+                converged: true,
+            };
+            if !observer(it + 1, energy) {
+                break;
+            }
+        }
+        let data = pts.iter().flat_map(|p| [p[0], p[1]]).collect();
+        Ok((
+            PointSet {
+                data,
+                dim: 2,
+                domain: Domain::UnitCube,
+            },
+            report,
+        ))
+    }
+}
+
+/// Points binned into a g × g grid (counting sort): `order[start[c]..start[c+1]]`.
+fn bin(pts: &[[f64; 2]], g: usize) -> (Vec<u32>, Vec<u32>) {
+    let cell = |p: &[f64; 2]| -> usize {
+        let x = ((p[0] * g as f64) as usize).min(g - 1);
+        let y = ((p[1] * g as f64) as usize).min(g - 1);
+        y * g + x
+    };
+    let mut start = vec![0u32; g * g + 1];
+    for p in pts {
+        start[cell(p) + 1] += 1;
+    }
+    for c in 0..g * g {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut order = vec![0u32; pts.len()];
+    for (i, p) in pts.iter().enumerate() {
+        let c = cell(p);
+        order[fill[c] as usize] = i as u32;
+        fill[c] += 1;
+    }
+    (start, order)
+}
+
+impl Sampler for GaussianBlueNoise {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn name(&self) -> &'static str {
+        "gaussian_blue_noise"
+    }
+    fn sample(&self, n: usize) -> Result<PointSet, Error> {
+        if n == 0 {
+            return Ok(PointSet {
+                data: vec![],
+                dim: 2,
+                domain: Domain::UnitCube,
+            });
+        }
+        Ok(self.run(n, &mut |_, _| true, Cancel::NEVER)?.0)
+    }
+}
