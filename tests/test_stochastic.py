@@ -108,3 +108,13 @@ def test_gaussian_blue_noise_is_blue() -> None:
     assert neighbors.nearest_neighbors(x).mean > 1.4 * neighbors.nearest_neighbors(pt.WhiteNoise(2, rng=1).sample(1024)).mean
     with pytest.raises(ParameterError, match="sigma"):
         pt.GaussianBlueNoise(sigma=0, rng=1).sample(10)
+
+
+def test_void_and_cluster_mask() -> None:
+    from pointillist.pointset import void_and_cluster
+
+    m = void_and_cluster(32, rng=3)
+    assert m.shape == (32, 32) and sorted(m.ravel()) == list(range(1024))
+    assert np.array_equal(m, void_and_cluster(32, rng=3))
+    with pytest.raises(ParameterError, match="size"):
+        void_and_cluster(500)

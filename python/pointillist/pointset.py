@@ -28,6 +28,7 @@ __all__ = [
     "ForcedRandom",
     "Lloyd",
     "GaussianBlueNoise",
+    "void_and_cluster",
 ]
 
 
@@ -636,3 +637,22 @@ class GaussianBlueNoise(Sampler):
 
     def _sample(self, n: int) -> np.ndarray:
         return self.run(n)[0]
+
+
+def void_and_cluster(size: int = 64, *, sigma: float = 1.5, rng: RngLike = None) -> np.ndarray:
+    """A ``(size, size)`` void-and-cluster dither mask: a permutation of the
+    ranks ``0 .. size**2 - 1`` whose every threshold set is blue noise on the
+    torus (Gaussian filter of ``sigma`` pixels; size 4..128, cost O(size⁴)).
+
+    >>> m = void_and_cluster(16, rng=1)
+    >>> m.shape, sorted(m.ravel().tolist()) == list(range(256))
+    ((16, 16), True)
+
+    References
+    ----------
+    .. [1] R. Ulichney (1993). The void-and-cluster method for dither array generation.
+       Proc. SPIE 1913:332–343.
+    """
+    from pointillist._rng import resolve
+
+    return _core.void_and_cluster(_as_int("size", size), float(sigma), resolve(rng))

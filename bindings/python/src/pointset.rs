@@ -309,3 +309,19 @@ pub fn gaussian_blue_noise<'py>(
         (r.iterations, r.energy, r.max_shift, r.converged),
     ))
 }
+
+/// A void-and-cluster threshold mask `(size, size)` of ranks.
+#[pyfunction]
+pub fn void_and_cluster<'py>(
+    py: Python<'py>,
+    size: usize,
+    sigma: f64,
+    seed: u64,
+) -> PyResult<Bound<'py, numpy::PyArray2<u32>>> {
+    let ranks = run(py, || {
+        pointillist::pointset::void_and_cluster(size, sigma, Seed(seed))
+    })?;
+    let arr = numpy::ndarray::Array2::from_shape_vec((size, size), ranks)
+        .map_err(|e| crate::errors::py_err(Error::param("size", e.to_string())))?;
+    Ok(numpy::IntoPyArray::into_pyarray(arr, py))
+}

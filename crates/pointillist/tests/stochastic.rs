@@ -412,3 +412,45 @@ fn gaussian_blue_noise_lowers_energy_and_low_frequency_power() {
     assert!(GaussianBlueNoise::new(10, 0.0, 0.25, true, Seed(1)).is_err());
     assert!(GaussianBlueNoise::new(10, 1.0, 0.0, true, Seed(1)).is_err());
 }
+
+#[test]
+fn void_and_cluster_masks_are_permutations_with_blue_thresholds() {
+    use pointillist::metrics::spectrum::{power_spectrum, radial_profile, SpectrumConfig};
+    let t = Instant::now();
+    let mask = void_and_cluster(64, 1.5, Seed(2)).unwrap();
+    let elapsed = t.elapsed();
+    let mut seen = vec![false; 64 * 64];
+    for &r in &mask {
+        assert!(!seen[r as usize]);
+        seen[r as usize] = true;
+    }
+    for frac in [0.1, 0.5, 0.9] {
+        let t = (frac * 4096.0) as u32;
+        let pts: Vec<f64> = (0..4096usize)
+            .filter(|&p| mask[p] < t)
+            .flat_map(|p| {
+                [
+                    ((p % 64) as f64 + 0.5) / 64.0,
+                    ((p / 64) as f64 + 0.5) / 64.0,
+                ]
+            })
+            .collect();
+        let v = PointsView::unit_cube(&pts, 2, "t").unwrap();
+        let prof = radial_profile(
+            &power_spectrum(
+                &[v],
+                &SpectrumConfig {
+                    resolution: 64,
+                    ..Default::default()
+                },
+            )
+            .unwrap(),
+        );
+        let low = prof.mean[..4].iter().sum::<f64>() / 4.0;
+        assert!(low < 0.15, "threshold {frac}: low-frequency power {low}");
+    }
+    assert_eq!(mask, void_and_cluster(64, 1.5, Seed(2)).unwrap());
+    assert!(void_and_cluster(3, 1.5, Seed(2)).is_err());
+    assert!(void_and_cluster(64, 0.0, Seed(2)).is_err());
+    println!("void and cluster 64x64: {elapsed:?}");
+}

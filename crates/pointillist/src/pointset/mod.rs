@@ -12,6 +12,7 @@ mod poisson_disk;
 mod rank1_lattice;
 mod sample_elimination;
 mod stratified;
+mod void_and_cluster;
 mod white_noise;
 
 pub use forced_random::{pixel_of_rank, ForcedRandom, FORCED_RANDOM_MAX_POINTS};
@@ -26,6 +27,7 @@ pub use poisson_disk::{PoissonDisk, PoissonMethod, PoissonRadius, POISSON_MAX_CE
 pub use rank1_lattice::{fibonacci_numbers, FibonacciLattice, Rank1Lattice};
 pub use sample_elimination::SampleElimination;
 pub use stratified::Stratified;
+pub use void_and_cluster::{void_and_cluster, VOID_AND_CLUSTER_MAX_SIZE};
 pub use white_noise::WhiteNoise;
 
 use crate::error::Error;
