@@ -36,7 +36,7 @@ def test_pmj02_beats_white_noise_on_integration() -> None:
     assert st.slope("pmj", "gaussian").slope < -2.4
 
 
-@pytest.mark.parametrize("method", ["bridson", "dart_throwing"])
+@pytest.mark.parametrize("method", ["bridson", "dart_throwing", "maximal"])
 @pytest.mark.parametrize("toroidal", [False, True])
 def test_poisson_disk_distance_and_count(method: str, toroidal: bool) -> None:
     s = pt.PoissonDisk(2, rho=0.65, method=method, toroidal=toroidal, rng=3)
@@ -118,3 +118,14 @@ def test_void_and_cluster_mask() -> None:
     assert np.array_equal(m, void_and_cluster(32, rng=3))
     with pytest.raises(ParameterError, match="size"):
         void_and_cluster(500)
+
+
+def test_maximal_poisson_disk_is_maximal() -> None:
+    r = 0.04
+    y = pt.PoissonDisk(2, radius=r, method="maximal", toroidal=True, rng=5).fill()
+    g = (np.stack(np.meshgrid(np.arange(200), np.arange(200)), -1).reshape(-1, 2) + 0.5) / 200
+    d = np.abs(g[:, None, :] - y[None, :, :])
+    d = np.minimum(d, 1 - d)
+    assert np.sqrt((d**2).sum(-1)).min(axis=1).max() < r
+    with pytest.raises(ParameterError, match="2D"):
+        pt.PoissonDisk(3, method="maximal", rng=1)

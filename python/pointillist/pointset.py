@@ -356,7 +356,9 @@ class PoissonDisk(Sampler):
 
     Parameters
     ----------
-    method : {"bridson", "dart_throwing"}
+    method : {"bridson", "dart_throwing", "maximal"}
+        ``maximal`` (2D, Ebeida et al. 2011) leaves no point of the square
+        farther than the radius from the set.
     candidates : int
         Bridson's k, annulus candidates per active point (30).
     max_failures : int
@@ -369,6 +371,8 @@ class PoissonDisk(Sampler):
     .. [1] R. Bridson (2007). Fast Poisson disk sampling in arbitrary dimensions. SIGGRAPH sketches.
     .. [2] A. Lagae, P. Dutré (2008). A comparison of methods for generating Poisson disk
        distributions. Computer Graphics Forum 27(1):114–129.
+    .. [3] M. S. Ebeida, A. Patney, S. A. Mitchell, A. Davidson, P. M. Knupp, J. D. Owens
+       (2011). Efficient maximal Poisson-disk sampling. ACM TOG 30(4):49.
     """
 
     name = "poisson_disk"
@@ -380,7 +384,7 @@ class PoissonDisk(Sampler):
         *,
         rho: Optional[float] = None,
         radius: Optional[float] = None,
-        method: Literal["bridson", "dart_throwing"] = "bridson",
+        method: Literal["bridson", "dart_throwing", "maximal"] = "bridson",
         candidates: int = 30,
         max_failures: int = 10000,
         toroidal: bool = False,

@@ -454,3 +454,62 @@ fn void_and_cluster_masks_are_permutations_with_blue_thresholds() {
     assert!(void_and_cluster(64, 0.0, Seed(2)).is_err());
     println!("void and cluster 64x64: {elapsed:?}");
 }
+
+#[test]
+fn maximal_poisson_disk_covers_the_square() {
+    for toroidal in [false, true] {
+        let r = 0.03;
+        let s = PoissonDisk::new(
+            2,
+            PoissonRadius::Absolute(r),
+            PoissonMethod::Maximal,
+            30,
+            1,
+            toroidal,
+            Seed(7),
+        )
+        .unwrap();
+        let pts = s.fill(r).unwrap();
+        let m = pts.len() / 2;
+        let v = PointsView::unit_cube(&pts, 2, "t").unwrap();
+        assert!(nearest_neighbors(v, toroidal).unwrap().min >= r);
+        // Maximality on a 300 × 300 probe grid: every probe is within r of a point.
+        let mut worst: f64 = 0.0;
+        for i in 0..300 {
+            for j in 0..300 {
+                let (x, y) = ((i as f64 + 0.5) / 300.0, (j as f64 + 0.5) / 300.0);
+                let d = pts
+                    .chunks_exact(2)
+                    .map(|q| {
+                        let (mut dx, mut dy) = ((x - q[0]).abs(), (y - q[1]).abs());
+                        if toroidal {
+                            dx = dx.min(1.0 - dx);
+                            dy = dy.min(1.0 - dy);
+                        }
+                        dx * dx + dy * dy
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                worst = worst.max(d.sqrt());
+            }
+        }
+        assert!(
+            worst < r,
+            "toroidal {toroidal}: probe {worst} from the set (r = {r}), {m} points"
+        );
+        let rho = (r / 2.0) / packing_radius(m, 2).unwrap();
+        assert!(
+            (0.65..0.8).contains(&rho),
+            "maximal sets reach ρ ≈ 0.7–0.75, got {rho}"
+        );
+    }
+    assert!(PoissonDisk::new(
+        3,
+        PoissonRadius::Relative(0.5),
+        PoissonMethod::Maximal,
+        30,
+        1,
+        false,
+        Seed(1)
+    )
+    .is_err());
+}

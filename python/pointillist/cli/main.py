@@ -307,7 +307,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--matrices", default=None, help="generator matrices file (.npy of shape (dim, rows, cols), or .dat)")
     p.add_argument("--rho", type=float, default=None, help="relative radius ρ in (0, 1] (poisson_disk, default 0.75)")
     p.add_argument("--radius", type=float, default=None, help="absolute minimum distance (poisson_disk)")
-    p.add_argument("--method", default=None, help="bridson or dart_throwing (poisson_disk)")
+    p.add_argument("--method", default=None, help="bridson, dart_throwing or maximal (poisson_disk)")
     p.add_argument("--candidates", type=int, default=None, help="Bridson candidates per active point (poisson_disk, 30)")
     p.add_argument("--toroidal", action="store_true", help="distances on the torus (poisson_disk, sample_elimination)")
     p.add_argument("--factor", type=float, default=None, help="candidates per point (sample_elimination, 5)")

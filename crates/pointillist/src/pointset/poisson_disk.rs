@@ -9,6 +9,14 @@
 //! - **Dart throwing** (Cook 1986; Lagae, Dutré 2008 §3): uniform candidates
 //!   anywhere, kept when no accepted point is closer than r; stops after
 //!   `max_failures` consecutive rejections (a bounded loop).
+//! - **Maximal** (2D; Ebeida, Patney, Mitchell, Davidson, Knupp, Owens 2011,
+//!   "Efficient maximal Poisson-disk sampling", ACM TOG 30(4)): darts thrown
+//!   into the active (not yet covered) cells of the background grid, then
+//!   every active cell split in four and the children inside one disk
+//!   dropped, level after level, until no active cell remains. The result is
+//!   maximal: every point of the square is within r of the set (tested on a
+//!   fine probe grid). At most 48 levels; leftover cells of side 2^-48 r get
+//!   their centre when it is free.
 //!
 //! `sample(n)` returns exactly n points: with a relative radius ρ
 //! (`radius = 2ρ r_max(n)`, r_max the densest-packing radius of
@@ -32,6 +40,9 @@ pub enum PoissonMethod {
     Bridson,
     /// Dart throwing.
     DartThrowing,
+    /// Maximal Poisson-disk sampling (Ebeida et al. 2011), 2D: no point of
+    /// the domain is farther than the radius from the set.
+    Maximal,
 }
 
 /// How the radius is given.
@@ -93,6 +104,12 @@ impl PoissonDisk {
             }
             _ => {}
         }
+        if method == PoissonMethod::Maximal && dim != 2 {
+            return Err(Error::param(
+                "method",
+                format!("maximal Poisson-disk sampling is 2D here, got dim {dim}"),
+            ));
+        }
         if candidates == 0 || max_failures == 0 {
             return Err(Error::param(
                 "candidates",
@@ -131,6 +148,7 @@ impl PoissonDisk {
         match self.method {
             PoissonMethod::Bridson => bridson(&mut g, &mut rng, self.candidates),
             PoissonMethod::DartThrowing => darts(&mut g, &mut rng, self.max_failures),
+            PoissonMethod::Maximal => maximal(&mut g, &mut rng),
         }
         Ok(g.pts)
     }
@@ -417,6 +435,77 @@ fn darts(g: &mut Grid, rng: &mut Pcg64Mcg, max_failures: u32) {
             fails = 0;
         } else {
             fails += 1;
+        }
+    }
+}
+
+/// Ebeida et al.'s two-phase maximal sampling in 2D.
+fn maximal(g: &mut Grid, rng: &mut Pcg64Mcg) {
+    assert_eq!(g.dim, 2, "maximal Poisson-disk sampling is 2D");
+    let r2 = g.r2;
+    let base = 1.0 / g.g as f64;
+    // Active cells: (x0, y0) lower corners at the current side length.
+    let mut side = base;
+    let mut active: Vec<(f64, f64)> = (0..g.g * g.g)
+        .map(|c| ((c % g.g) as f64 * base, (c / g.g) as f64 * base))
+        .collect();
+    // Whether the square [x0, x0+s]² lies inside one disk: its four corners
+    // are within r of one point (a disk is convex). Only points near it matter.
+    let covered = |g: &Grid, x0: f64, y0: f64, s: f64| -> bool {
+        let corners = [[x0, y0], [x0 + s, y0], [x0, y0 + s], [x0 + s, y0 + s]];
+        let c = [
+            (x0 + s / 2.0).min(ONE_MINUS_EPSILON),
+            (y0 + s / 2.0).min(ONE_MINUS_EPSILON),
+        ];
+        let home = g.home(&c);
+        g.offsets.iter().any(|off| {
+            g.index(&home, off).is_some_and(|idx| {
+                let q = &g.cells[2 * idx..2 * idx + 2];
+                !q[0].is_nan() && corners.iter().all(|p| g.d2(p, q) < r2)
+            })
+        })
+    };
+    for level in 0..48 {
+        // Dart phase: as many darts as active cells, each in a random active cell.
+        let darts = active.len();
+        for _ in 0..darts {
+            let (x0, y0) = active[next_below(rng, active.len() as u64) as usize];
+            let p = [
+                (x0 + side * next_f64(rng)).min(ONE_MINUS_EPSILON),
+                (y0 + side * next_f64(rng)).min(ONE_MINUS_EPSILON),
+            ];
+            if g.far_enough(&p) {
+                g.push(&p);
+            }
+        }
+        // Refinement: keep the children not inside a disk.
+        let half = side / 2.0;
+        let mut next = Vec::with_capacity(active.len() * 2);
+        for &(x0, y0) in &active {
+            if covered(g, x0, y0, side) {
+                continue;
+            }
+            for (dx, dy) in [(0.0, 0.0), (half, 0.0), (0.0, half), (half, half)] {
+                if !covered(g, x0 + dx, y0 + dy, half) {
+                    next.push((x0 + dx, y0 + dy));
+                }
+            }
+        }
+        active = next;
+        side = half;
+        if active.is_empty() {
+            return;
+        }
+        if level == 47 {
+            for &(x0, y0) in &active {
+                let p = [
+                    (x0 + side / 2.0).min(ONE_MINUS_EPSILON),
+                    (y0 + side / 2.0).min(ONE_MINUS_EPSILON),
+                ];
+                if g.far_enough(&p) {
+                    g.push(&p);
+                }
+            }
         }
     }
 }
