@@ -84,10 +84,11 @@ fn poisson(
     let m = match method {
         "bridson" => PoissonMethod::Bridson,
         "dart_throwing" => PoissonMethod::DartThrowing,
+        "maximal" => PoissonMethod::Maximal,
         _ => {
             return Err(Error::param(
                 "method",
-                format!("{method:?} is not one of bridson, dart_throwing"),
+                format!("{method:?} is not one of bridson, dart_throwing, maximal"),
             ))
         }
     };
