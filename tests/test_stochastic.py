@@ -129,3 +129,12 @@ def test_maximal_poisson_disk_is_maximal() -> None:
     assert np.sqrt((d**2).sum(-1)).min(axis=1).max() < r
     with pytest.raises(ParameterError, match="2D"):
         pt.PoissonDisk(3, method="maximal", rng=1)
+
+
+def test_sample_lloyd_any_dimension() -> None:
+    x, rep = pt.SampleLloyd(4, iterations=20, probes_per_point=32, rng=1).run(200)
+    assert x.shape == (200, 4) and rep["iterations"] == 20
+    w = pt.WhiteNoise(4, rng=1).sample(200)
+    assert neighbors.min_distance(x, toroidal=False) > 2 * neighbors.min_distance(w, toroidal=False)
+    with pytest.raises(ParameterError):
+        pt.SampleLloyd(2, probes_per_point=0, rng=1)

@@ -26,6 +26,7 @@ from pointillist.pointset import (
     PoissonDisk,
     Rank1Lattice,
     SampleElimination,
+    SampleLloyd,
     Stratified,
     WhiteNoise,
 )
@@ -67,6 +68,7 @@ __all__ = [
     "PoissonDisk",
     "Rank1Lattice",
     "SampleElimination",
+    "SampleLloyd",
     "Sampler",
     "Sequence",
     "Sobol",

@@ -29,6 +29,7 @@ __all__ = [
     "Lloyd",
     "GaussianBlueNoise",
     "void_and_cluster",
+    "SampleLloyd",
 ]
 
 
@@ -492,6 +493,26 @@ class ForcedRandom(Sampler):
         return _core.forced_random(self.seed or 0, n)
 
 
+def _relax(desc: str, iterations: int, progress: bool, call: Any) -> "tuple[np.ndarray, tuple]":
+    """Runs an iterative core sampler with an optional tqdm bar fed by its progress callback."""
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=iterations, desc=desc, unit="it")
+
+    def tick(done: int) -> None:
+        if bar is not None:
+            bar.update(done - bar.n)
+
+    try:
+        return call(tick)
+    finally:
+        if bar is not None:
+            bar.update(bar.total - bar.n)
+            bar.close()
+
+
 class Lloyd(Sampler):
     """Lloyd relaxation to a centroidal Voronoi tessellation on the 2D torus.
 
@@ -539,21 +560,10 @@ class Lloyd(Sampler):
         from pointillist.errors import ConvergenceWarning
 
         n = _as_int("n", n)
-        bar = None
-        if self.progress:
-            from tqdm import tqdm
-
-            bar = tqdm(total=self.iterations, desc="lloyd", unit="it")
-
-        def tick(done: int) -> None:
-            if bar is not None:
-                bar.update(done - bar.n)
-
-        try:
-            x, (its, energy, shift, converged) = _core.lloyd(self.iterations, self.tolerance, self.seed or 0, n, tick)
-        finally:
-            if bar is not None:
-                bar.close()
+        x, (its, energy, shift, converged) = _relax(
+            "lloyd", self.iterations, self.progress,
+            lambda tick: _core.lloyd(self.iterations, self.tolerance, self.seed or 0, n, tick),
+        )
         report = {"iterations": its, "energy": energy, "max_shift": shift, "converged": converged}
         if n and self.iterations and not converged:
             warnings.warn(
@@ -620,23 +630,12 @@ class GaussianBlueNoise(Sampler):
     def run(self, n: int) -> "tuple[np.ndarray, Dict[str, Any]]":
         """``(points, report)``; the report has iterations and the final pair energy."""
         n = _as_int("n", n)
-        bar = None
-        if self.progress:
-            from tqdm import tqdm
-
-            bar = tqdm(total=self.iterations, desc="gaussian blue noise", unit="it")
-
-        def tick(done: int) -> None:
-            if bar is not None:
-                bar.update(done - bar.n)
-
-        try:
-            x, (its, energy, shift, _) = _core.gaussian_blue_noise(
+        x, (its, energy, shift, _) = _relax(
+            "gaussian blue noise", self.iterations, self.progress,
+            lambda tick: _core.gaussian_blue_noise(
                 self.iterations, self.sigma, self.step, self.toroidal, self.seed or 0, n, tick
-            )
-        finally:
-            if bar is not None:
-                bar.close()
+            ),
+        )
         return x, {"iterations": its, "energy": energy, "max_shift": shift}
 
     def _sample(self, n: int) -> np.ndarray:
@@ -660,3 +659,55 @@ def void_and_cluster(size: int = 64, *, sigma: float = 1.5, rng: RngLike = None)
     from pointillist._rng import resolve
 
     return _core.void_and_cluster(_as_int("size", size), float(sigma), resolve(rng))
+
+
+class SampleLloyd(Sampler):
+    """Sample-based (probabilistic) Lloyd relaxation in any dimension: probes
+    drawn each iteration are assigned to their nearest point, which moves to
+    their mean. No Voronoi geometry, so any dim; cost O(iterations · probes · n · d).
+
+    References
+    ----------
+    .. [1] L. Ju, Q. Du, M. Gunzburger (2002). Probabilistic methods for centroidal Voronoi
+       tessellations and their parallel implementations. Parallel Computing 28:1477–1500.
+    """
+
+    name = "sample_lloyd"
+    randomizations = ("random",)
+
+    def __init__(
+        self,
+        dim: int,
+        *,
+        iterations: int = 30,
+        probes_per_point: int = 64,
+        progress: bool = False,
+        rng: RngLike = None,
+    ) -> None:
+        self.dim = _as_int("dim", dim)
+        self.iterations = _as_int("iterations", iterations)
+        if self.iterations < 0:
+            raise ParameterError(f"invalid iterations: {self.iterations} is negative; iterations must be >= 0")
+        self.probes_per_point = _as_int("probes_per_point", probes_per_point)
+        self.progress = bool(progress)
+        self._init_seed(rng, True)
+        self._sample(0)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim, "iterations": self.iterations, "probes_per_point": self.probes_per_point,
+                "progress": self.progress}
+
+    def run(self, n: int) -> "tuple[np.ndarray, Dict[str, Any]]":
+        """``(points, report)``; the report has iterations and the probe estimate of the CVT energy."""
+        n = _as_int("n", n)
+        if self.iterations < 0 or self.probes_per_point < 1:
+            raise ParameterError("invalid probes_per_point: need at least 1 probe per point")
+        x, (its, energy, shift, _) = _relax(
+            "sample lloyd", self.iterations, self.progress,
+            lambda tick: _core.sample_lloyd(self.dim, self.iterations, self.probes_per_point, self.seed or 0, n, tick),
+        )
+        return x, {"iterations": its, "energy": energy, "max_shift": shift}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return self.run(n)[0]

@@ -19,6 +19,7 @@ from pointillist.pointset import (
     PoissonDisk,
     Rank1Lattice,
     SampleElimination,
+    SampleLloyd,
     Stratified,
     WhiteNoise,
 )
@@ -64,5 +65,6 @@ ALL_SAMPLERS: Dict[str, Type[Sampler]] = {
         ForcedRandom,
         Lloyd,
         GaussianBlueNoise,
+        SampleLloyd,
     )
 }

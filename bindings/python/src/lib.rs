@@ -84,6 +84,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pointset::lloyd, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::gaussian_blue_noise, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::void_and_cluster, m)?)?;
+    m.add_function(wrap_pyfunction!(pointset::sample_lloyd, m)?)?;
     m.add_function(wrap_pyfunction!(primes, m)?)?;
     m.add_function(wrap_pyfunction!(faure_base, m)?)?;
     m.add_function(wrap_pyfunction!(sequence::sobol, m)?)?;

@@ -5,6 +5,7 @@ use crate::detach::run;
 use numpy::PyArray2;
 use pointillist::pointset::{
     CorrelatedMultiJittered, MultiJittered, Pmj02, PoissonDisk, PoissonMethod, PoissonRadius,
+    RelaxationReport,
 };
 use pointillist::sampler::{non_negative, Sampler};
 use pointillist::seed::Seed;
@@ -188,22 +189,23 @@ pub fn forced_random<'py>(
     })
 }
 
-/// Lloyd relaxation on the torus: `(points, (iterations, energy, max_shift, converged))`.
-/// `progress(iteration)` is called about every 100 ms with the GIL held.
-#[pyfunction]
-#[pyo3(signature = (iterations, tolerance, seed, n, progress=None))]
-#[allow(clippy::type_complexity)]
-pub fn lloyd<'py>(
+type Relaxed<'py> = (Bound<'py, PyArray2<f64>>, (u32, f64, f64, bool));
+
+/// Runs an iterative sampler without the GIL: Ctrl-C cancels it and
+/// `progress(iteration)` is called about every 100 ms with the GIL.
+fn relax<'py>(
     py: Python<'py>,
-    iterations: u32,
-    tolerance: f64,
-    seed: u64,
     n: i128,
+    dim: usize,
     progress: Option<Bound<'py, PyAny>>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, (u32, f64, f64, bool))> {
+    run_fn: impl Send
+        + FnOnce(
+            usize,
+            &mut dyn FnMut(u32, f64) -> bool,
+            pointillist::cancel::Cancel<'_>,
+        ) -> Result<(pointillist::points::PointSet, RelaxationReport), Error>,
+) -> PyResult<Relaxed<'py>> {
     use std::sync::atomic::{AtomicU32, Ordering};
-    let s = pointillist::pointset::Lloyd::new(iterations, tolerance, Seed(seed))
-        .map_err(crate::errors::py_err)?;
     let n = count(n).map_err(crate::errors::py_err)?;
     let done = AtomicU32::new(0);
     let done_ref = &done;
@@ -213,12 +215,12 @@ pub fn lloyd<'py>(
             if n == 0 {
                 let empty = pointillist::points::PointSet {
                     data: vec![],
-                    dim: 2,
+                    dim,
                     domain: pointillist::points::Domain::UnitCube,
                 };
                 return Ok((
                     empty,
-                    pointillist::pointset::RelaxationReport {
+                    RelaxationReport {
                         iterations: 0,
                         energy: 0.0,
                         max_shift: 0.0,
@@ -226,7 +228,7 @@ pub fn lloyd<'py>(
                     },
                 ));
             }
-            s.run(
+            run_fn(
                 n,
                 &mut |it, _| {
                     done_ref.store(it, Ordering::Relaxed);
@@ -241,15 +243,31 @@ pub fn lloyd<'py>(
         },
     )?;
     Ok((
-        to_numpy(py, p.data, 2)?,
+        to_numpy(py, p.data, dim)?,
         (r.iterations, r.energy, r.max_shift, r.converged),
     ))
+}
+
+/// Lloyd relaxation on the torus: `(points, (iterations, energy, max_shift, converged))`.
+#[pyfunction]
+#[pyo3(signature = (iterations, tolerance, seed, n, progress=None))]
+pub fn lloyd<'py>(
+    py: Python<'py>,
+    iterations: u32,
+    tolerance: f64,
+    seed: u64,
+    n: i128,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Relaxed<'py>> {
+    let s = pointillist::pointset::Lloyd::new(iterations, tolerance, Seed(seed))
+        .map_err(crate::errors::py_err)?;
+    relax(py, n, 2, progress, move |n, obs, c| s.run(n, obs, c))
 }
 
 /// Gaussian blue noise: `(points, (iterations, energy, max_shift, converged))`.
 #[pyfunction]
 #[pyo3(signature = (iterations, sigma, step, toroidal, seed, n, progress=None))]
-#[allow(clippy::type_complexity, clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)]
 pub fn gaussian_blue_noise<'py>(
     py: Python<'py>,
     iterations: u32,
@@ -259,8 +277,7 @@ pub fn gaussian_blue_noise<'py>(
     seed: u64,
     n: i128,
     progress: Option<Bound<'py, PyAny>>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, (u32, f64, f64, bool))> {
-    use std::sync::atomic::{AtomicU32, Ordering};
+) -> PyResult<Relaxed<'py>> {
     let s = pointillist::pointset::GaussianBlueNoise::new(
         iterations,
         sigma,
@@ -269,46 +286,25 @@ pub fn gaussian_blue_noise<'py>(
         Seed(seed),
     )
     .map_err(crate::errors::py_err)?;
-    let n = count(n).map_err(crate::errors::py_err)?;
-    let done = AtomicU32::new(0);
-    let done_ref = &done;
-    let (p, r) = crate::detach::run_polling(
-        py,
-        move |c| {
-            if n == 0 {
-                let empty = pointillist::points::PointSet {
-                    data: vec![],
-                    dim: 2,
-                    domain: pointillist::points::Domain::UnitCube,
-                };
-                return Ok((
-                    empty,
-                    pointillist::pointset::RelaxationReport {
-                        iterations: 0,
-                        energy: 0.0,
-                        max_shift: 0.0,
-                        converged: true,
-                    },
-                ));
-            }
-            s.run(
-                n,
-                &mut |it, _| {
-                    done_ref.store(it, Ordering::Relaxed);
-                    true
-                },
-                c,
-            )
-        },
-        || match &progress {
-            Some(cb) => cb.call1((done.load(Ordering::Relaxed),)).map(|_| ()),
-            None => Ok(()),
-        },
-    )?;
-    Ok((
-        to_numpy(py, p.data, 2)?,
-        (r.iterations, r.energy, r.max_shift, r.converged),
-    ))
+    relax(py, n, 2, progress, move |n, obs, c| s.run(n, obs, c))
+}
+
+/// Sample-based Lloyd in any dimension: `(points, (iterations, energy, max_shift, converged))`.
+#[pyfunction]
+#[pyo3(signature = (dim, iterations, probes_per_point, seed, n, progress=None))]
+pub fn sample_lloyd<'py>(
+    py: Python<'py>,
+    dim: i64,
+    iterations: u32,
+    probes_per_point: u32,
+    seed: u64,
+    n: i128,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Relaxed<'py>> {
+    let d = pointillist::sampler::dim_arg(dim).map_err(crate::errors::py_err)?;
+    let s = pointillist::pointset::SampleLloyd::new(d, iterations, probes_per_point, Seed(seed))
+        .map_err(crate::errors::py_err)?;
+    relax(py, n, d, progress, move |n, obs, c| s.run(n, obs, c))
 }
 
 /// A void-and-cluster threshold mask `(size, size)` of ranks.

@@ -513,3 +513,53 @@ fn maximal_poisson_disk_covers_the_square() {
     )
     .is_err());
 }
+
+#[test]
+fn sample_lloyd_lowers_energy_in_higher_dimensions() {
+    use pointillist::cancel::Cancel;
+    for dim in [2usize, 4] {
+        let s = SampleLloyd::new(dim, 30, 64, Seed(3)).unwrap();
+        let mut energies = Vec::new();
+        let (p, rep) = s
+            .run(
+                256,
+                &mut |_, e| {
+                    energies.push(e);
+                    true
+                },
+                Cancel::NEVER,
+            )
+            .unwrap();
+        assert_eq!(rep.iterations, 30);
+        assert!(
+            energies[29] < 0.85 * energies[0],
+            "dim {dim}: {} -> {}",
+            energies[0],
+            energies[29]
+        );
+        let v = PointsView::unit_cube(&p.data, dim, "t").unwrap();
+        let w = WhiteNoise::new(dim, Seed(1)).unwrap().sample(256).unwrap();
+        let wv = PointsView::unit_cube(&w.data, dim, "t").unwrap();
+        assert!(
+            nearest_neighbors(v, false).unwrap().min
+                > 2.0 * nearest_neighbors(wv, false).unwrap().min
+        );
+    }
+    let a = SampleLloyd::new(3, 5, 8, Seed(1))
+        .unwrap()
+        .sample(100)
+        .unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    assert_eq!(
+        a,
+        pool.install(|| SampleLloyd::new(3, 5, 8, Seed(1))
+            .unwrap()
+            .sample(100)
+            .unwrap())
+    );
+    assert!(SampleLloyd::new(0, 5, 8, Seed(1)).is_err());
+    assert!(SampleLloyd::new(2, 5, 0, Seed(1)).is_err());
+}

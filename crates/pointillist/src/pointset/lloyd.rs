@@ -185,6 +185,10 @@ pub fn centroids(pts: &[[f64; 2]]) -> Vec<([f64; 2], f64)> {
             // Walk the triangles around point i (it is interior: copies surround it).
             let mut poly: Vec<[f64; 2]> = Vec::new();
             let e0 = start[i];
+            if e0 == EMPTY {
+                // A duplicate point has no cell of its own: it stays put.
+                return (p, 0.0);
+            }
             let mut e = e0;
             loop {
                 poly.push(circ[e / 3]);
