@@ -104,7 +104,7 @@ impl<'a> PointsView<'a> {
                 format!("{metric} needs dim >= 1, got 0 columns"),
             ));
         }
-        if self.data.len() % self.dim != 0 {
+        if !self.data.len().is_multiple_of(self.dim) {
             return Err(Error::param(
                 "points",
                 format!(

@@ -97,7 +97,7 @@ fn check_config(dim: usize, cfg: &SpectrumConfig) -> Result<(), Error> {
             ))
         }
     };
-    if k < 2 || k % 2 != 0 || k > max {
+    if k < 2 || !k.is_multiple_of(2) || k > max {
         return Err(Error::param(
             "resolution",
             format!("{k} is not an even number in 2..={max} for dim {dim}"),
@@ -210,6 +210,7 @@ pub fn direct_sums(points: PointsView<'_>, k: usize) -> Vec<Complex64> {
 }
 
 /// Fourier sums by Gaussian gridding (type-1 NUFFT), row-major centred grid.
+#[allow(clippy::needless_range_loop)]
 pub fn nufft_sums(points: PointsView<'_>, k: usize, tolerance: f64) -> Vec<Complex64> {
     let dim = points.dim;
     const R: f64 = 2.0;

@@ -71,7 +71,7 @@ impl Lloyd {
         observer: &mut dyn FnMut(u32, f64) -> bool,
         cancel: Cancel<'_>,
     ) -> Result<(PointSet, Report), Error> {
-        if n < 3 || n >= 1 << 26 {
+        if !(3..1 << 26).contains(&n) {
             return Err(Error::param(
                 "n",
                 format!("Lloyd relaxation needs 3 <= n < 2^26, got {n}"),

@@ -23,7 +23,7 @@ use crate::seed::{unit_f64, Seed, Stream};
 /// The grid shape `(m columns, k rows)` for n points.
 pub fn grid_shape(n: usize) -> (usize, usize) {
     let mut m = (n as f64).sqrt().floor() as usize;
-    while m > 1 && n % m != 0 {
+    while m > 1 && !n.is_multiple_of(m) {
         m -= 1;
     }
     let m = m.max(1);

@@ -13,6 +13,7 @@
 //! 3. ranks upwards to size²/2 fill the largest voids;
 //! 4. the remaining ranks fill the largest voids of the zeros' complement
 //!    (the tightest clusters of the inverted pattern).
+//!
 //! Ties in energy break by pixel index, so the mask is a function of the seed.
 
 use crate::error::Error;

@@ -274,7 +274,7 @@ fn last_two_sided(pts: &[&[f64]], c: usize, scale_up: f64, scale_low: f64, nf: f
 }
 
 /// Prefixes `k0..k1` of `sorted` (ascending in coordinate `c`).
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
 fn sweep(
     sorted: &[&[f64]],
     c: usize,
@@ -512,7 +512,7 @@ pub fn star_upper_bound(points: PointsView<'_>, max_cells: usize) -> Result<f64,
                 digits[k] = rest % side;
                 rest /= side;
             }
-            if digits[..d].iter().any(|&j| j == 0) {
+            if digits[..d].contains(&0) {
                 return 0.0;
             }
             let (mut vb, mut va) = (1.0, 1.0);
@@ -522,7 +522,7 @@ pub fn star_upper_bound(points: PointsView<'_>, max_cells: usize) -> Result<f64,
             }
             // A_open(a) = #{x < a} = inclusive open prefix at a − 1 per axis,
             // which is zero when some a_k = 0.
-            let open_a = if digits[..d].iter().any(|&j| j == 1) {
+            let open_a = if digits[..d].contains(&1) {
                 0
             } else {
                 let mut ia1 = 0usize;
