@@ -17,19 +17,12 @@ import warnings
 import numpy as np
 
 import pointillist as pt
-from _timing import best
+from _timing import best, row
 from pointillist.metrics import discrepancy, neighbors, net, pair_correlation, spectrum
 
 
 
 
-def row(label, ours, theirs=None, target=None):
-    line = f"{label:<52} pointillist {ours * 1e3:9.2f} ms"
-    if theirs is not None:
-        line += f"   scipy {theirs * 1e3:9.1f} ms   ratio {theirs / ours:7.1f}x"
-    if target:
-        line += f"   (target {target})"
-    print(line, flush=True)
 
 
 def versus_scipy() -> None:

@@ -12,19 +12,12 @@ import os
 import warnings
 
 import numpy as np
-from _timing import best
+from _timing import best, row
 
 import pointillist as pt
 from pointillist.metrics import neighbors
 
 
-def row(label, ours, theirs=None, target=None):
-    line = f"{label:<52} pointillist {ours * 1e3:9.2f} ms"
-    if theirs is not None:
-        line += f"   scipy {theirs * 1e3:9.1f} ms   ratio {theirs / ours:7.1f}x"
-    if target:
-        line += f"   (target {target})"
-    print(line, flush=True)
 
 
 def main() -> None:

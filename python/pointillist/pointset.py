@@ -493,6 +493,14 @@ class ForcedRandom(Sampler):
         return _core.forced_random(self.seed or 0, n)
 
 
+def _iterations(value: Any) -> int:
+    """A relaxation budget: an integer ≥ 0."""
+    it = _as_int("iterations", value)
+    if it < 0:
+        raise ParameterError(f"invalid iterations: {it} is negative; iterations must be >= 0")
+    return it
+
+
 def _relax(desc: str, iterations: int, progress: bool, call: Any) -> "tuple[np.ndarray, tuple]":
     """Runs an iterative core sampler with an optional tqdm bar fed by its progress callback."""
     bar = None
@@ -542,9 +550,7 @@ class Lloyd(Sampler):
         rng: RngLike = None,
     ) -> None:
         self.dim = _dim2(self.name, dim)
-        self.iterations = _as_int("iterations", iterations)
-        if self.iterations < 0:
-            raise ParameterError(f"invalid iterations: {self.iterations} is negative; iterations must be >= 0")
+        self.iterations = _iterations(iterations)
         self.tolerance = float(tolerance)
         self.progress = bool(progress)
         self._init_seed(rng, True)
@@ -613,9 +619,7 @@ class GaussianBlueNoise(Sampler):
         rng: RngLike = None,
     ) -> None:
         self.dim = _dim2(self.name, dim)
-        self.iterations = _as_int("iterations", iterations)
-        if self.iterations < 0:
-            raise ParameterError(f"invalid iterations: {self.iterations} is negative; iterations must be >= 0")
+        self.iterations = _iterations(iterations)
         self.sigma = float(sigma)
         self.step = float(step)
         self.toroidal = bool(toroidal)
@@ -685,9 +689,7 @@ class SampleLloyd(Sampler):
         rng: RngLike = None,
     ) -> None:
         self.dim = _as_int("dim", dim)
-        self.iterations = _as_int("iterations", iterations)
-        if self.iterations < 0:
-            raise ParameterError(f"invalid iterations: {self.iterations} is negative; iterations must be >= 0")
+        self.iterations = _iterations(iterations)
         self.probes_per_point = _as_int("probes_per_point", probes_per_point)
         self.progress = bool(progress)
         self._init_seed(rng, True)

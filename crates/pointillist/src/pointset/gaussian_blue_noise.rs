@@ -16,7 +16,7 @@ use crate::error::Error;
 use crate::points::{Domain, PointSet};
 use crate::pointset::RelaxationReport;
 use crate::sampler::{Sampler, ONE_MINUS_EPSILON};
-use crate::seed::{next_f64, Seed, Stream};
+use crate::seed::Seed;
 use rayon::prelude::*;
 
 /// Gaussian blue noise.
@@ -71,16 +71,7 @@ impl GaussianBlueNoise {
         observer: &mut dyn FnMut(u32, f64) -> bool,
         cancel: Cancel<'_>,
     ) -> Result<(PointSet, RelaxationReport), Error> {
-        if !(2..1 << 24).contains(&n) {
-            return Err(Error::param(
-                "n",
-                format!("Gaussian blue noise needs 2 <= n < 2^24, got {n}"),
-            ));
-        }
-        let mut rng = self.seed.rng(Stream::Block, 0);
-        let mut pts: Vec<[f64; 2]> = (0..n)
-            .map(|_| [next_f64(&mut rng), next_f64(&mut rng)])
-            .collect();
+        let mut pts = super::lloyd::white_start("Gaussian blue noise", n, 2, 1 << 24, self.seed)?;
         let s = self.sigma / (2.0 * n as f64).sqrt();
         let inv4s2 = 1.0 / (4.0 * s * s);
         // exp(−r²/(4s²)) < 1e-6 beyond this radius (forces below 1e-6 of

@@ -71,16 +71,7 @@ impl Lloyd {
         observer: &mut dyn FnMut(u32, f64) -> bool,
         cancel: Cancel<'_>,
     ) -> Result<(PointSet, Report), Error> {
-        if !(3..1 << 26).contains(&n) {
-            return Err(Error::param(
-                "n",
-                format!("Lloyd relaxation needs 3 <= n < 2^26, got {n}"),
-            ));
-        }
-        let mut rng = self.seed.rng(Stream::Block, 0);
-        let mut pts: Vec<[f64; 2]> = (0..n)
-            .map(|_| [next_f64(&mut rng), next_f64(&mut rng)])
-            .collect();
+        let mut pts = white_start("Lloyd relaxation", n, 3, 1 << 26, self.seed)?;
         let spacing = 1.0 / (n as f64).sqrt();
         let mut report = Report {
             iterations: 0,
@@ -119,6 +110,27 @@ impl Lloyd {
             report,
         ))
     }
+}
+
+/// The seeded white-noise start of a 2D relaxation, after checking
+/// `min <= n < max`.
+pub(crate) fn white_start(
+    what: &str,
+    n: usize,
+    min: usize,
+    max: usize,
+    seed: Seed,
+) -> Result<Vec<[f64; 2]>, Error> {
+    if !(min..max).contains(&n) {
+        return Err(Error::param(
+            "n",
+            format!("{what} needs {min} <= n < {max}, got {n}"),
+        ));
+    }
+    let mut rng = seed.rng(Stream::Block, 0);
+    Ok((0..n)
+        .map(|_| [next_f64(&mut rng), next_f64(&mut rng)])
+        .collect())
 }
 
 fn wrap(x: f64) -> f64 {
