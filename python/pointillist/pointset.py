@@ -270,7 +270,22 @@ def _dim2(name: str, dim: int) -> int:
     return d
 
 
-class MultiJittered(Sampler):
+class _Seeded2D(Sampler):
+    """A seeded 2D whole-set sampler whose only parameter is the seed."""
+
+    randomizations = ("random",)
+
+    def __init__(self, dim: int = 2, *, rng: RngLike = None) -> None:
+        self.dim = _dim2(self.name, dim)
+        self._init_seed(rng, True)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim}
+
+
+
+class MultiJittered(_Seeded2D):
     """Multi-jittered 2D sampling: jittered on an m×k grid and N-rooks at once.
 
     ``m`` is the largest divisor of n with m ≤ √n. Sub-column and sub-row
@@ -284,14 +299,6 @@ class MultiJittered(Sampler):
     name = "multi_jittered"
     randomizations = ("random",)
     _correlated = False
-
-    def __init__(self, dim: int = 2, *, rng: RngLike = None) -> None:
-        self.dim = _dim2(self.name, dim)
-        self._init_seed(rng, True)
-        self._freeze()
-
-    def _params(self) -> Dict[str, Any]:
-        return {"dim": self.dim}
 
     def _sample(self, n: int) -> np.ndarray:
         return _core.multi_jittered(self._correlated, self.seed or 0, n)
@@ -310,7 +317,7 @@ class CorrelatedMultiJittered(MultiJittered):
     _correlated = True
 
 
-class Pmj02(Sampler):
+class Pmj02(_Seeded2D):
     """Progressive multi-jittered (0,2) sequence: every prefix and every aligned
     block of 2^k points is a (0, k, 2)-net; ``sample(n)`` is a prefix of
     ``sample(N)`` for N ≥ n.
@@ -326,14 +333,6 @@ class Pmj02(Sampler):
     name = "pmj02"
     randomizations = ("random",)
     _candidates = 1
-
-    def __init__(self, dim: int = 2, *, rng: RngLike = None) -> None:
-        self.dim = _dim2(self.name, dim)
-        self._init_seed(rng, True)
-        self._freeze()
-
-    def _params(self) -> Dict[str, Any]:
-        return {"dim": self.dim}
 
     def _sample(self, n: int) -> np.ndarray:
         return _core.pmj02(self._candidates, self.seed or 0, n)
@@ -466,7 +465,7 @@ class SampleElimination(Sampler):
         return _core.sample_elimination(self.dim, self.factor, self.toroidal, self.seed or 0, n)
 
 
-class ForcedRandom(Sampler):
+class ForcedRandom(_Seeded2D):
     """Forced Random sampling (2D, uniform density): the n pixels of smallest rank
     in a 512×512 blue-noise dither matrix, jittered inside their pixels and
     shifted on the torus by the seed; progressive, n ≤ 262,144.
@@ -480,14 +479,6 @@ class ForcedRandom(Sampler):
 
     name = "forced_random"
     randomizations = ("random",)
-
-    def __init__(self, dim: int = 2, *, rng: RngLike = None) -> None:
-        self.dim = _dim2(self.name, dim)
-        self._init_seed(rng, True)
-        self._freeze()
-
-    def _params(self) -> Dict[str, Any]:
-        return {"dim": self.dim}
 
     def _sample(self, n: int) -> np.ndarray:
         return _core.forced_random(self.seed or 0, n)
