@@ -287,3 +287,17 @@ def test_ctrl_c_stops_a_long_metric() -> None:
     out, _ = p.communicate(timeout=30)
     assert out.startswith("interrupted"), out
     assert float(out.split()[1]) < 5.0
+
+
+def test_integer_options_are_value_errors_not_overflows() -> None:
+    x = np.random.default_rng(0).random((64, 2))
+    with pytest.raises(ParameterError, match="resolution"):
+        spectrum.power_spectrum(x, resolution=-4)
+    with pytest.raises(ParameterError, match="iterations"):
+        discrepancy.star_bounds(x, iterations=-1)
+    with pytest.raises(ParameterError, match="count"):
+        integration.family("gaussian", count=-1)
+    with pytest.raises(ParameterError, match="bins"):
+        pair_correlation.pair_correlation(x, bins=0)
+    with pytest.raises(ParameterError, match="base"):
+        net.t_value_points(x, base=-2)

@@ -653,7 +653,9 @@ def void_and_cluster(size: int = 64, *, sigma: float = 1.5, rng: RngLike = None)
     """
     from pointillist._rng import resolve
 
-    return _core.void_and_cluster(_as_int("size", size), float(sigma), resolve(rng))
+    from pointillist.metrics._points import as_int
+
+    return _core.void_and_cluster(as_int("size", size, 4, 128), float(sigma), resolve(rng))
 
 
 class SampleLloyd(Sampler):

@@ -98,6 +98,18 @@ fn bad_nets_are_refused() {
     assert!(t_value(4, &vec![id.clone()], 2).is_err());
     assert!(t_value(2, &vec![vec![vec![2, 0]]], 2).is_err());
     assert!(t_value(2, &vec![id], 3).is_err());
+    // Too many compositions is refused, not enumerated.
+    let big: Matrices = (0..40)
+        .map(|_| {
+            (0..32)
+                .map(|r| (0..32).map(|c| (r == c) as u32).collect())
+                .collect()
+        })
+        .collect();
+    assert!(t_value(2, &big, 32)
+        .unwrap_err()
+        .to_string()
+        .contains("compositions"));
     let pts = [0.1, 0.2, 0.3];
     assert!(t_value_points(PointsView::unit_cube(&pts, 1, "t").unwrap(), 2).is_err());
 }

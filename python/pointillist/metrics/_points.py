@@ -8,7 +8,7 @@ import numpy as np
 
 from pointillist.errors import ParameterError
 
-__all__ = ["as_points", "as_sets"]
+__all__ = ["as_int", "as_points", "as_sets"]
 
 
 def as_points(x: Any, name: str = "points") -> np.ndarray:
@@ -33,3 +33,16 @@ def as_sets(x: Union[Any, Sequence[Any]]) -> List[np.ndarray]:
     if arr.ndim == 3:
         return [as_points(s) for s in arr]
     return [as_points(arr)]
+
+
+def as_int(name: str, value: Any, low: int, high: int = 2**63 - 1) -> int:
+    """An integer option in ``low..=high`` (a ParameterError otherwise, never an OverflowError)."""
+    import operator
+
+    try:
+        v = operator.index(value)
+    except TypeError:
+        raise ParameterError(f"invalid {name}: {value!r} is not an integer") from None
+    if not low <= v <= high:
+        raise ParameterError(f"invalid {name}: {v} is outside {low}..={high}")
+    return v

@@ -25,7 +25,7 @@ from __future__ import annotations
 from typing import Any, Callable, Dict, NamedTuple, Optional, Sequence
 
 from pointillist import _core
-from pointillist.metrics._points import as_points
+from pointillist.metrics._points import as_int, as_points
 
 __all__ = [
     "ALL",
@@ -125,7 +125,15 @@ def star_bounds(
     ``max_cells`` corners (gap ≤ d/m for m cells per axis).
     ``mode="bounds"`` skips the exact value.
     """
-    lo, hi, exact = _core.star_discrepancy(as_points(x), mode, max_work, iterations, restarts, max_cells, seed)
+    lo, hi, exact = _core.star_discrepancy(
+        as_points(x),
+        mode,
+        float(max_work),
+        as_int("iterations", iterations, 1, 2**32 - 1),
+        as_int("restarts", restarts, 1, 2**32 - 1),
+        as_int("max_cells", max_cells, 1),
+        as_int("seed", seed, 0, 2**64 - 1),
+    )
     return StarBounds(lo, hi, exact)
 
 

@@ -24,7 +24,7 @@ import numpy as np
 
 from pointillist import _core
 from pointillist.errors import ParameterError
-from pointillist.metrics._points import as_points
+from pointillist.metrics._points import as_int, as_points
 
 __all__ = ["FAMILIES", "Family", "family"]
 
@@ -37,7 +37,10 @@ class Family:
     def __init__(self, name: str, dim: int, count: int, seed: int) -> None:
         if name not in FAMILIES:
             raise ParameterError(f"invalid family: {name!r} is not one of {', '.join(FAMILIES)}")
-        self.name, self.dim, self.count, self.seed = name, int(dim), int(count), int(seed)
+        self.name = name
+        self.dim = as_int("dim", dim, 1, 4096)
+        self.count = as_int("count", count, 1, 100_000)
+        self.seed = as_int("seed", seed, 0, 2**64 - 1)
         self._core = _core.IntegrandFamily(name, self.dim, self.count, self.seed)
         self.exact: np.ndarray = self._core.exact()
         self.exact.setflags(write=False)

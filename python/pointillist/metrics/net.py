@@ -19,7 +19,7 @@ import numpy as np
 
 from pointillist import _core
 from pointillist.errors import ParameterError
-from pointillist.metrics._points import as_points
+from pointillist.metrics._points import as_int, as_points
 
 __all__ = ["generator_matrices", "t_value", "t_value_pairs", "t_value_points"]
 
@@ -38,19 +38,19 @@ def t_value(matrices: Any, *, base: int = 2, m: Optional[int] = None) -> int:
     generator matrices ``(dim, rows, cols)`` (row r = output digit r+1,
     column c = index digit c); ``m`` defaults to ``cols``."""
     mats = _matrices(matrices)
-    return _core.t_value(int(base), mats, int(mats.shape[2] if m is None else m))
+    return _core.t_value(as_int("base", base, 2, 2**31), mats, as_int("m", mats.shape[2] if m is None else m, 1, 64))
 
 
 def t_value_pairs(matrices: Any, *, base: int = 2, m: Optional[int] = None) -> np.ndarray:
     """t-values of every 2D projection as a ``(dim, dim)`` integer table."""
     mats = _matrices(matrices)
-    return _core.t_value_pairs(int(base), mats, int(mats.shape[2] if m is None else m))
+    return _core.t_value_pairs(as_int("base", base, 2, 2**31), mats, as_int("m", mats.shape[2] if m is None else m, 1, 64))
 
 
 def t_value_points(x: Any, *, base: int = 2) -> int:
     """The t-value of exactly ``base**m`` points by counting every elementary
     interval on exact integer digits (never floating-point boxes)."""
-    return _core.t_value_points(as_points(x), int(base))
+    return _core.t_value_points(as_points(x), as_int("base", base, 2, 2**31))
 
 
 def generator_matrices(name: str, dim: int, *, m: int = 32) -> np.ndarray:

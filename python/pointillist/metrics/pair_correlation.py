@@ -24,7 +24,7 @@ from typing import Any, Optional, Sequence, Union
 import numpy as np
 
 from pointillist import _core
-from pointillist.metrics._points import as_sets
+from pointillist.metrics._points import as_int, as_sets
 
 __all__ = ["PairCorrelation", "pair_correlation"]
 
@@ -53,7 +53,7 @@ def pair_correlation(
     n, dim = sets[0].shape
     d_rmin, d_rmax, d_bins, d_sigma = _core.pcf_defaults(n, dim)
     r_max = d_rmax if r_max is None else float(r_max)
-    bins = d_bins if bins is None else int(bins)
+    bins = d_bins if bins is None else as_int("bins", bins, 1, 1_000_000)
     sigma = d_sigma if sigma is None else float(sigma)
     radii, values = _core.pair_correlation(sets, float(r_min), r_max, bins, sigma, bool(toroidal))
     return PairCorrelation(radii, values, sigma, bool(toroidal))

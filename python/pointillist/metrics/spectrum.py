@@ -26,7 +26,7 @@ from typing import Any, Sequence, Union
 import numpy as np
 
 from pointillist import _core
-from pointillist.metrics._points import as_sets
+from pointillist.metrics._points import as_int, as_sets
 
 __all__ = ["RadialProfile", "Spectrum", "power_spectrum", "radial_profile", "variance_prediction"]
 
@@ -69,8 +69,8 @@ def power_spectrum(
     """
     sets = as_sets(x)
     dim = sets[0].shape[1]
-    flat = _core.power_spectrum(sets, int(resolution), method, float(tolerance))
-    k = int(resolution)
+    k = as_int("resolution", resolution, 2, 1 << 20)
+    flat = _core.power_spectrum(sets, k, method, float(tolerance))
     power = flat.reshape((k,) * dim)
     freqs = np.arange(-k // 2, k // 2, dtype=np.float64)
     return Spectrum(power, freqs, len(sets), int(np.mean([s.shape[0] for s in sets])))
@@ -86,4 +86,4 @@ def variance_prediction(s: Spectrum, n: int, *, integrand: str = "gaussian", siz
     (Pilleboue et al. 2015, eq. 10, torus form ``(1/n) Σ_{k≠0} |f̂(k)|² P(k)``)
     for a Gaussian of standard deviation ``size`` or a disk of radius ``size``
     (2D, toroidally shifted point sets)."""
-    return _core.variance_prediction(np.ascontiguousarray(s.power), int(n), integrand, float(size))
+    return _core.variance_prediction(np.ascontiguousarray(s.power), as_int("n", n, 1), integrand, float(size))

@@ -21,6 +21,29 @@ use crate::sequence::is_prime;
 /// (output digit `r + 1`) and column `c` (index digit `c`) of coordinate `j`.
 pub type Matrices = Vec<Vec<Vec<u32>>>;
 
+/// Compositions of m into s parts, C(m + s − 1, s − 1), saturating.
+fn composition_count(m: usize, s: usize) -> f64 {
+    let mut c = 1.0f64;
+    for i in 1..s {
+        c = c * (m + i) as f64 / i as f64;
+    }
+    c
+}
+
+/// Largest number of compositions a t-value search enumerates.
+pub const MAX_COMPOSITIONS: f64 = 1e8;
+
+fn check_compositions(m: usize, s: usize) -> Result<(), Error> {
+    let c = composition_count(m, s);
+    if c > MAX_COMPOSITIONS {
+        return Err(Error::param(
+            "matrices",
+            format!("a t-value search over {s} coordinates and m = {m} enumerates ~{c:.1e} compositions, over the limit {MAX_COMPOSITIONS:.0e}; use t_value_pairs or fewer coordinates"),
+        ));
+    }
+    Ok(())
+}
+
 fn check(base: u32, matrices: &Matrices, m: usize) -> Result<(), Error> {
     if base < 2 || !is_prime(base as u64) || base >= 1 << 15 {
         return Err(Error::param(
@@ -143,6 +166,7 @@ fn all_independent(mats: &Matrices, m: usize, j: usize, k: usize, basis: &Basis)
 /// A non-prime base, digits ≥ base, rows shorter than `m`, or no coordinates.
 pub fn t_value(base: u32, matrices: &Matrices, m: usize) -> Result<usize, Error> {
     check(base, matrices, m)?;
+    check_compositions(m, matrices.len())?;
     let empty = Basis {
         base,
         rows: Vec::new(),
