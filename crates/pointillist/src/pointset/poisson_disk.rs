@@ -165,6 +165,9 @@ struct Grid {
     scan_all: bool,
     /// Cell offsets that can hold a point closer than r, nearest first.
     offsets: Vec<[i64; 8]>,
+    /// 2D: the same offsets as flat cell-index deltas, and their reach in cells.
+    deltas: Vec<i64>,
+    reach: i64,
     /// The coordinates of each cell's point (NaN when empty): one memory
     /// access per neighbour cell instead of two.
     cells: Vec<f64>,
@@ -219,6 +222,11 @@ impl Grid {
             inv_side: g as f64,
             toroidal,
             scan_all: toroidal && (2 * reach + 1) as usize >= g,
+            deltas: offsets
+                .iter()
+                .map(|(_, o)| o[0] * g as i64 + o[1])
+                .collect(),
+            reach,
             offsets: offsets.into_iter().map(|(_, o)| o).collect(),
             cells: vec![f64::NAN; cells as usize * dim],
             pts: Vec::new(),
@@ -280,14 +288,15 @@ impl Grid {
         let g = self.g as i64;
         let hx = ((x * self.inv_side) as i64).min(g - 1);
         let hy = ((y * self.inv_side) as i64).min(g - 1);
-        let reach = self.offsets.iter().map(|o| o[0].abs()).max().unwrap_or(0);
+        let reach = self.reach;
         if hx >= reach && hx < g - reach && hy >= reach && hy < g - reach {
             // Interior cell: no wrap and no bounds checks; distances need no
             // toroidal fold because every neighbour is within 2r < 1/2.
             let base = hx * g + hy;
-            for off in &self.offsets {
-                let idx = 2 * (base + off[0] * g + off[1]) as usize;
-                let (dx, dy) = (x - self.cells[idx], y - self.cells[idx + 1]);
+            let cells = &self.cells;
+            for &dlt in &self.deltas {
+                let idx = 2 * (base + dlt) as usize;
+                let (dx, dy) = (x - cells[idx], y - cells[idx + 1]);
                 if dx * dx + dy * dy < self.r2 {
                     return false;
                 }
