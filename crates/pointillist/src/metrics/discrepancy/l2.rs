@@ -545,10 +545,11 @@ fn rows_tile<K: Fn(f64, f64) -> f64 + Copy, const PLAIN: bool>(
                 }
             }
         }
-        // Four-lane compensated sums (TwoSum per term, vectorised).
-        let (mut s, mut e) = ([0.0f64; 4], [0.0f64; 4]);
+        // Sixteen-lane compensated sums (TwoSum per term, vectorised; the
+        // lanes hide the add latency of the dependent TwoSum chain).
+        let (mut s, mut e) = ([0.0f64; 16], [0.0f64; 16]);
         for b in buf.iter().take(rows) {
-            for c in b[..len].chunks(4) {
+            for c in b[..len].chunks(16) {
                 for ((t, err), &v) in s.iter_mut().zip(e.iter_mut()).zip(c) {
                     let (sum, r) = two_sum(*t, v);
                     *t = sum;
