@@ -66,8 +66,8 @@ pub struct PoissonDisk {
     seed: Seed,
 }
 
-/// Largest number of background-grid cells.
-pub const POISSON_MAX_CELLS: usize = 1 << 27;
+/// Largest number of background-grid cells (each holds d doubles: 512 MiB in 2D).
+pub const POISSON_MAX_CELLS: usize = 1 << 25;
 
 impl PoissonDisk {
     /// A Poisson-disk sampler; `candidates` is Bridson's k (30 in the paper),

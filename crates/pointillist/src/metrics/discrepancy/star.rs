@@ -455,6 +455,12 @@ fn neighbour(
 pub fn star_upper_bound(points: PointsView<'_>, max_cells: usize) -> Result<f64, Error> {
     points.check_unit_cube("star discrepancy")?;
     let d = points.dim;
+    if max_cells > 1 << 28 {
+        return Err(Error::param(
+            "max_cells",
+            format!("{max_cells} is over the limit 2^28 (two u32 counts per cell)"),
+        ));
+    }
     let mut q = 0u32;
     while q < 26
         && ((1usize << (q + 1)) + 1)
