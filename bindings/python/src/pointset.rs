@@ -2,33 +2,16 @@
 
 use crate::arrays::to_numpy;
 use crate::detach::run;
+use crate::sequence::{count_arg, whole_set};
 use numpy::PyArray2;
 use pointillist::pointset::{
     CorrelatedMultiJittered, MultiJittered, Pmj02, PoissonDisk, PoissonMethod, PoissonRadius,
     RelaxationReport,
 };
-use pointillist::sampler::{non_negative, Sampler};
+use pointillist::sampler::Sampler;
 use pointillist::seed::Seed;
 use pointillist::Error;
 use pyo3::prelude::*;
-
-fn count(n: i128) -> Result<usize, Error> {
-    let n = non_negative("n", n)?;
-    usize::try_from(n).map_err(|_| Error::param("n", format!("{n} does not fit in memory")))
-}
-
-fn draw<'py>(
-    py: Python<'py>,
-    n: i128,
-    build: impl Send + FnOnce() -> Result<Box<dyn Sampler>, Error>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (data, dim) = run(py, || {
-        let s = build()?;
-        let p = s.sample(count(n)?)?;
-        Ok((p.data, p.dim))
-    })?;
-    to_numpy(py, data, dim)
-}
 
 /// (Correlated) multi-jittered 2D points.
 #[pyfunction]
@@ -38,7 +21,7 @@ pub fn multi_jittered<'py>(
     seed: u64,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    draw(py, n, || {
+    whole_set(py, n, || {
         Ok(if correlated {
             Box::new(CorrelatedMultiJittered::new(Seed(seed))) as Box<dyn Sampler>
         } else {
@@ -55,7 +38,7 @@ pub fn pmj02<'py>(
     seed: u64,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    draw(py, n, || {
+    whole_set(py, n, || {
         Ok(Box::new(Pmj02::new(Seed(seed), candidates)?) as Box<dyn Sampler>)
     })
 }
@@ -123,7 +106,7 @@ pub fn poisson_disk<'py>(
         seed,
     )
     .map_err(crate::errors::py_err)?;
-    draw(py, n, || Ok(Box::new(s) as Box<dyn Sampler>))
+    whole_set(py, n, || Ok(Box::new(s) as Box<dyn Sampler>))
 }
 
 /// Every point of one saturated Poisson-disk run at an absolute radius.
@@ -166,7 +149,7 @@ pub fn sample_elimination<'py>(
     seed: u64,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    draw(py, n, || {
+    whole_set(py, n, || {
         let d = pointillist::sampler::dim_arg(dim)?;
         Ok(Box::new(pointillist::pointset::SampleElimination::new(
             d,
@@ -184,7 +167,7 @@ pub fn forced_random<'py>(
     seed: u64,
     n: i128,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    draw(py, n, || {
+    whole_set(py, n, || {
         Ok(Box::new(pointillist::pointset::ForcedRandom::new(Seed(seed))) as Box<dyn Sampler>)
     })
 }
@@ -206,7 +189,7 @@ fn relax<'py>(
         ) -> Result<(pointillist::points::PointSet, RelaxationReport), Error>,
 ) -> PyResult<Relaxed<'py>> {
     use std::sync::atomic::{AtomicU32, Ordering};
-    let n = count(n).map_err(crate::errors::py_err)?;
+    let n = count_arg(n).map_err(crate::errors::py_err)?;
     let done = AtomicU32::new(0);
     let done_ref = &done;
     let (p, r) = crate::detach::run_polling(

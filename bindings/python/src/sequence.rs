@@ -10,7 +10,7 @@ use pointillist::sequence::select;
 use pointillist::Error;
 use pyo3::prelude::*;
 
-fn count_arg(n: i128) -> Result<usize, Error> {
+pub(crate) fn count_arg(n: i128) -> Result<usize, Error> {
     let n = non_negative("n", n)?;
     usize::try_from(n).map_err(|_| Error::param("n", format!("{n} does not fit in memory")))
 }
@@ -30,7 +30,7 @@ fn sequence_window<'py>(
 }
 
 /// Builds a whole-set sampler and draws `n` points without the GIL.
-fn whole_set<'py>(
+pub(crate) fn whole_set<'py>(
     py: Python<'py>,
     n: i128,
     build: impl Send + FnOnce() -> Result<Box<dyn Sampler>, Error>,
