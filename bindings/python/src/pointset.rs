@@ -196,11 +196,7 @@ fn relax<'py>(
         py,
         move |c| {
             if n == 0 {
-                let empty = pointillist::points::PointSet {
-                    data: vec![],
-                    dim,
-                    domain: pointillist::points::Domain::UnitCube,
-                };
+                let empty = pointillist::points::PointSet::empty(dim);
                 return Ok((
                     empty,
                     RelaxationReport {

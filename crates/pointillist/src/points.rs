@@ -21,6 +21,15 @@ pub struct PointSet {
 }
 
 impl PointSet {
+    /// No points of `dim` coordinates in the unit cube.
+    pub fn empty(dim: usize) -> PointSet {
+        PointSet {
+            data: Vec::new(),
+            dim,
+            domain: Domain::UnitCube,
+        }
+    }
+
     /// Number of points.
     pub fn n(&self) -> usize {
         self.data.len().checked_div(self.dim).unwrap_or(0)

@@ -228,11 +228,7 @@ impl Sampler for GaussianBlueNoise {
     }
     fn sample(&self, n: usize) -> Result<PointSet, Error> {
         if n == 0 {
-            return Ok(PointSet {
-                data: vec![],
-                dim: 2,
-                domain: Domain::UnitCube,
-            });
+            return Ok(PointSet::empty(2));
         }
         Ok(self.run(n, &mut |_, _| true, Cancel::NEVER)?.0)
     }

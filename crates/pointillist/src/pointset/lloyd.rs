@@ -251,11 +251,7 @@ impl Sampler for Lloyd {
     }
     fn sample(&self, n: usize) -> Result<PointSet, Error> {
         if n == 0 {
-            return Ok(PointSet {
-                data: vec![],
-                dim: 2,
-                domain: Domain::UnitCube,
-            });
+            return Ok(PointSet::empty(2));
         }
         Ok(self.run(n, &mut |_, _| true, Cancel::NEVER)?.0)
     }

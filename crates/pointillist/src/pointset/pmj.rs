@@ -224,11 +224,7 @@ impl Sampler for Pmj02 {
         }
         let mut data = Vec::with_capacity(2 * n);
         if n == 0 {
-            return Ok(PointSet {
-                data,
-                dim: 2,
-                domain: Domain::UnitCube,
-            });
+            return Ok(PointSet::empty(2));
         }
         let mut rng = self.seed.rng(Stream::Block, 0);
         let first = [next_f64(&mut rng), next_f64(&mut rng)];

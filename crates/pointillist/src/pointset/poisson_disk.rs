@@ -529,11 +529,7 @@ impl Sampler for PoissonDisk {
     fn sample(&self, n: usize) -> Result<PointSet, Error> {
         let dim = self.dim;
         if n == 0 {
-            return Ok(PointSet {
-                data: vec![],
-                dim,
-                domain: Domain::UnitCube,
-            });
+            return Ok(PointSet::empty(dim));
         }
         let r = self.distance(n)?;
         let all = self.fill(r)?;

@@ -130,11 +130,7 @@ impl Sampler for SampleElimination {
     fn sample(&self, n: usize) -> Result<PointSet, Error> {
         let d = self.dim;
         if n == 0 {
-            return Ok(PointSet {
-                data: vec![],
-                dim: d,
-                domain: Domain::UnitCube,
-            });
+            return Ok(PointSet::empty(d));
         }
         let m = ((n as f64) * self.factor).ceil() as usize;
         if m > 1 << 26 {

@@ -181,11 +181,7 @@ impl Sampler for SampleLloyd {
     }
     fn sample(&self, n: usize) -> Result<PointSet, Error> {
         if n == 0 {
-            return Ok(PointSet {
-                data: vec![],
-                dim: self.dim,
-                domain: Domain::UnitCube,
-            });
+            return Ok(PointSet::empty(self.dim));
         }
         Ok(self.run(n, &mut |_, _| true, Cancel::NEVER)?.0)
     }
