@@ -13,7 +13,8 @@
 
 use crate::cancel::Cancel;
 use crate::error::Error;
-use crate::points::{Domain, PointSet};
+use crate::metrics::neighbors::CellGrid;
+use crate::points::{Domain, PointSet, PointsView};
 use crate::pointset::RelaxationReport;
 use crate::sampler::{Sampler, ONE_MINUS_EPSILON};
 use crate::seed::Seed;
@@ -90,7 +91,14 @@ impl GaussianBlueNoise {
         let spacing = 1.0 / (n as f64).sqrt();
         for it in 0..self.iterations {
             cancel.check()?;
-            let (start, order) = bin(&pts, g);
+            let grid = CellGrid::new(
+                PointsView {
+                    data: pts.as_flattened(),
+                    dim: 2,
+                    domain: Domain::UnitCube,
+                },
+                g,
+            );
             let cell = |p: [f64; 2]| -> (i64, i64) {
                 (
                     ((p[0] * g as f64) as i64).min(g as i64 - 1),
@@ -127,17 +135,10 @@ impl GaussianBlueNoise {
                     } else {
                         for oy in -reach..=reach {
                             for ox in -reach..=reach {
-                                let (mut x, mut y) = (cx + ox, cy + oy);
-                                if !self.toroidal
-                                    && (x < 0 || y < 0 || x >= g as i64 || y >= g as i64)
-                                {
-                                    continue;
-                                }
-                                x = x.rem_euclid(g as i64);
-                                y = y.rem_euclid(g as i64);
-                                let c = (y as usize) * g + x as usize;
-                                for &j in &order[start[c] as usize..start[c + 1] as usize] {
-                                    visit(j as usize);
+                                if let Some(cell) = grid.cell(&[cx + ox, cy + oy], self.toroidal) {
+                                    for &j in cell {
+                                        visit(j as usize);
+                                    }
                                 }
                             }
                         }
@@ -193,30 +194,6 @@ impl GaussianBlueNoise {
             report,
         ))
     }
-}
-
-/// Points binned into a g × g grid (counting sort): `order[start[c]..start[c+1]]`.
-fn bin(pts: &[[f64; 2]], g: usize) -> (Vec<u32>, Vec<u32>) {
-    let cell = |p: &[f64; 2]| -> usize {
-        let x = ((p[0] * g as f64) as usize).min(g - 1);
-        let y = ((p[1] * g as f64) as usize).min(g - 1);
-        y * g + x
-    };
-    let mut start = vec![0u32; g * g + 1];
-    for p in pts {
-        start[cell(p) + 1] += 1;
-    }
-    for c in 0..g * g {
-        start[c + 1] += start[c];
-    }
-    let mut fill = start.clone();
-    let mut order = vec![0u32; pts.len()];
-    for (i, p) in pts.iter().enumerate() {
-        let c = cell(p);
-        order[fill[c] as usize] = i as u32;
-        fill[c] += 1;
-    }
-    (start, order)
 }
 
 impl Sampler for GaussianBlueNoise {

@@ -10,8 +10,8 @@
 //! γ = 1.5, β = 0.65). Exactly n points, no radius to tune, O(M log M).
 
 use crate::error::Error;
-use crate::metrics::neighbors::packing_radius;
-use crate::points::{Domain, PointSet};
+use crate::metrics::neighbors::{packing_radius, CellGrid};
+use crate::points::{Domain, PointSet, PointsView};
 use crate::sampler::Sampler;
 use crate::seed::{next_f64, Seed, Stream};
 
@@ -162,42 +162,19 @@ impl Sampler for SampleElimination {
         // Neighbour lists within 2 r_max from a uniform cell grid.
         let g = ((1.0 / reach).floor() as usize)
             .clamp(1, (m as f64).powf(1.0 / d as f64).ceil() as usize + 1);
-        let cells = g.pow(d as u32);
+        let grid = CellGrid::new(
+            PointsView {
+                data: &cand,
+                dim: d,
+                domain: Domain::UnitCube,
+            },
+            g,
+        );
         let cell_of = |i: usize| -> Vec<usize> {
             (0..d)
                 .map(|k| ((cand[i * d + k] * g as f64) as usize).min(g - 1))
                 .collect()
         };
-        let flat = |c: &[i64]| -> Option<usize> {
-            let mut idx = 0usize;
-            for &v in c {
-                let v = if self.toroidal {
-                    v.rem_euclid(g as i64)
-                } else if (0..g as i64).contains(&v) {
-                    v
-                } else {
-                    return None;
-                };
-                idx = idx * g + v as usize;
-            }
-            Some(idx)
-        };
-        let mut start = vec![0u32; cells + 1];
-        let ids: Vec<usize> = (0..m)
-            .map(|i| flat(&cell_of(i).iter().map(|&v| v as i64).collect::<Vec<_>>()).unwrap())
-            .collect();
-        for &c in &ids {
-            start[c + 1] += 1;
-        }
-        for c in 0..cells {
-            start[c + 1] += start[c];
-        }
-        let mut fill = start.clone();
-        let mut order = vec![0u32; m];
-        for (i, &c) in ids.iter().enumerate() {
-            order[fill[c] as usize] = i as u32;
-            fill[c] += 1;
-        }
         let wide = g < 3;
         let mut neighbours: Vec<Vec<(u32, f64)>> = vec![Vec::new(); m];
         for (i, list) in neighbours.iter_mut().enumerate() {
@@ -217,8 +194,8 @@ impl Sampler for SampleElimination {
             let mut off = vec![-1i64; d];
             loop {
                 let at: Vec<i64> = home.iter().zip(&off).map(|(&h, &o)| h as i64 + o).collect();
-                if let Some(c) = flat(&at) {
-                    for &j in &order[start[c] as usize..start[c + 1] as usize] {
+                if let Some(cell) = grid.cell(&at, self.toroidal) {
+                    for &j in cell {
                         visit(j as usize);
                     }
                 }
