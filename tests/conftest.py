@@ -27,6 +27,7 @@ FACTORIES = {
     "pmj02bn": (lambda rng: pt.Pmj02bn(rng=rng), 100),
     "sample_elimination": (lambda rng: pt.SampleElimination(2, toroidal=True, rng=rng), 100),
     "forced_random": (lambda rng: pt.ForcedRandom(rng=rng), 100),
+    "ldbn": (lambda rng: pt.Ldbn(randomize="shift", rng=rng), 256),
     "lloyd": (lambda rng: pt.Lloyd(iterations=500, tolerance=0.05, rng=rng), 100),
     "gaussian_blue_noise": (lambda rng: pt.GaussianBlueNoise(iterations=30, rng=rng), 100),
     "sample_lloyd": (lambda rng: pt.SampleLloyd(3, iterations=5, probes_per_point=8, rng=rng), 100),

@@ -147,3 +147,12 @@ def test_study_and_report_help():
     assert r.returncode == 0 and "white_noise" in r.stdout
     r = run("report", "--help")
     assert r.returncode == 0 and "--quick" in r.stdout and "report.html" in r.stdout
+
+
+def test_sample_ldbn_options(tmp_path):
+    out = tmp_path / "l.npy"
+    r = run("sample", "ldbn", "-n", "1024", "--target", "step", "--scramble", "shift", "--seed", "2", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    np.testing.assert_array_equal(np.load(out), pt.Ldbn(target="step", randomize="shift", rng=2).sample(1024))
+    r = run("sample", "ldbn", "-n", "1000", "-o", str(out))
+    assert r.returncode != 0 and "4^j" in r.stderr

@@ -138,3 +138,36 @@ def test_sample_lloyd_any_dimension() -> None:
     assert neighbors.min_distance(x, toroidal=False) > 2 * neighbors.min_distance(w, toroidal=False)
     with pytest.raises(ParameterError):
         pt.SampleLloyd(2, probes_per_point=0, rng=1)
+
+
+@pytest.mark.parametrize("target", ["bnot", "step"])
+def test_ldbn_is_n_rooks_and_blue(target: str) -> None:
+    from pointillist.metrics import spectrum
+
+    n = 4096
+    for s in (pt.Ldbn(target=target), pt.Ldbn(target=target, randomize="shift", rng=4)):
+        x = s.sample(n)
+        assert x.shape == (n, 2) and ((0 <= x) & (x < 1)).all()
+        for axis in (0, 1):
+            assert np.array_equal(np.sort(np.floor(x[:, axis] * n)), np.arange(n))
+        cells = np.floor(x * 64).astype(int)
+        assert len({(a, b) for a, b in cells}) == n
+        prof = spectrum.radial_profile(spectrum.power_spectrum(x, resolution=128))
+        assert prof.mean[:16].mean() < 0.05
+    # The published tile is the default and is deterministic; the shift is seeded.
+    assert np.array_equal(pt.Ldbn().sample(256), pt.Ldbn().sample(256))
+    assert not np.array_equal(pt.Ldbn(randomize="shift", rng=1).sample(256), pt.Ldbn(randomize="shift", rng=2).sample(256))
+    assert (128, 16) in pt.Ldbn.tables("bnot") and pt.Ldbn.tables("step") == [(128, 16)]
+
+
+def test_ldbn_errors() -> None:
+    with pytest.raises(ParameterError, match="4\\^j"):
+        pt.Ldbn().sample(1000)
+    with pytest.raises(ParameterError, match="chunk"):
+        pt.Ldbn(chunk=3)
+    with pytest.raises(ParameterError, match="target"):
+        pt.Ldbn(target="blue")
+    with pytest.raises(ParameterError, match="tile"):
+        pt.Ldbn(tile=-1)
+    with pytest.raises(ParameterError, match="randomize"):
+        pt.Ldbn(randomize="owen")

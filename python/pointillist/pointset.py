@@ -26,6 +26,7 @@ __all__ = [
     "PoissonDisk",
     "SampleElimination",
     "ForcedRandom",
+    "Ldbn",
     "Lloyd",
     "GaussianBlueNoise",
     "void_and_cluster",
@@ -482,6 +483,68 @@ class ForcedRandom(_Seeded2D):
 
     def _sample(self, n: int) -> np.ndarray:
         return _core.forced_random(self.seed or 0, n)
+
+
+class Ldbn(Sampler):
+    """Low-discrepancy blue noise (2D): the k×k LD arrangement whose in-cell offsets
+    are permuted inside chunks by tables optimised for a blue-noise spectrum.
+
+    Every cell of the k×k grid and every one of the n columns and rows of width
+    1/n holds exactly one point (n-rooks), and the spectrum is blue. n must be
+    4^j. ``randomize="shift"`` moves the tile by a seeded chunk-aligned offset,
+    which keeps all of this; ``"none"`` reads the published tile as it is.
+
+    Parameters
+    ----------
+    target : {"bnot", "step"}
+        The spectrum the tables were optimised for (BNOT, or Heck et al.'s step).
+    tile, chunk : int
+        Table side and permutation chunk: bnot has tiles 64, 128, 256 with chunks
+        1, 2, ..., tile; step has 128/16. Grids smaller than the chunk use the
+        table with chunk k.
+
+    References
+    ----------
+    .. [1] A. G. M. Ahmed, H. Perrier, D. Coeurjolly, V. Ostromoukhov, J. Guo, D.-M. Yan,
+       H. Huang, O. Deussen (2016). Low-discrepancy blue noise sampling. ACM TOG 35(6):247.
+       Tables from the UTK tool kit (BSD).
+    """
+
+    name = "ldbn"
+    randomizations = ("none", "shift")
+
+    def __init__(
+        self,
+        dim: int = 2,
+        *,
+        target: Literal["bnot", "step"] = "bnot",
+        tile: int = 128,
+        chunk: int = 16,
+        randomize: Literal["none", "shift"] = "none",
+        rng: RngLike = None,
+    ) -> None:
+        self.dim = _dim2(self.name, dim)
+        self.target = str(target)
+        self.tile = _as_int("tile", tile)
+        self.chunk = _as_int("chunk", chunk)
+        if randomize not in self.randomizations:
+            raise ParameterError(f"invalid randomize: {randomize!r} is not one of none, shift")
+        self.randomize = randomize
+        self._init_seed(rng, randomize != "none")
+        self._sample(0)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim, "target": self.target, "tile": self.tile, "chunk": self.chunk, "randomize": self.randomize}
+
+    def _sample(self, n: int) -> np.ndarray:
+        seed = self.seed if self.randomize == "shift" else None
+        return _core.ldbn(self.target, self.tile, self.chunk, seed, n)
+
+    @staticmethod
+    def tables(target: str = "bnot") -> "list[tuple[int, int]]":
+        """The shipped ``(tile, chunk)`` tables of a target (chunk 1 is always available)."""
+        return list(_core.ldbn_tables(target))
 
 
 def _iterations(value: Any) -> int:

@@ -172,6 +172,40 @@ pub fn forced_random<'py>(
     })
 }
 
+/// Low-discrepancy blue noise from the LDBN tables (`seed` None: the published tile).
+#[pyfunction]
+#[pyo3(signature = (target, tile, chunk, seed, n))]
+pub fn ldbn<'py>(
+    py: Python<'py>,
+    target: &str,
+    tile: i64,
+    chunk: i64,
+    seed: Option<u64>,
+    n: i128,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let target = target.to_owned();
+    whole_set(py, n, move || {
+        let t = pointillist::pointset::LdbnTarget::parse(&target)?;
+        let size = |name: &'static str, v: i64| {
+            usize::try_from(v).map_err(|_| Error::param(name, format!("{v} is negative")))
+        };
+        let (tile, chunk) = (size("tile", tile)?, size("chunk", chunk)?);
+        Ok(Box::new(pointillist::pointset::Ldbn::new(
+            t,
+            tile,
+            chunk,
+            seed.map(Seed),
+        )?) as Box<dyn Sampler>)
+    })
+}
+
+/// The shipped LDBN `(tile, chunk)` tables of a target.
+#[pyfunction]
+pub fn ldbn_tables(target: &str) -> PyResult<Vec<(usize, usize)>> {
+    let t = pointillist::pointset::LdbnTarget::parse(target).map_err(crate::errors::py_err)?;
+    Ok(pointillist::pointset::ldbn_tables(t))
+}
+
 type Relaxed<'py> = (Bound<'py, PyArray2<f64>>, (u32, f64, f64, bool));
 
 /// Runs an iterative sampler without the GIL: Ctrl-C cancels it and

@@ -82,6 +82,9 @@ def _build(args: argparse.Namespace) -> Any:
         "toroidal": args.toroidal or None,
         "factor": args.factor,
         "iterations": args.iterations,
+        "target": args.target,
+        "tile": args.tile,
+        "chunk": args.chunk,
     }
     for pname, p in params.items():
         if pname in ("self", "rng"):
@@ -96,7 +99,8 @@ def _build(args: argparse.Namespace) -> Any:
     unused = [
         k
         for k in ("scramble", "order", "base", "bases", "korobov", "generating_vector", "alpha", "matrices",
-                  "rho", "radius", "method", "candidates", "factor", "iterations")
+                  "rho", "radius", "method", "candidates", "factor", "iterations",
+                  "target", "tile", "chunk")
         if getattr(args, k) is not None and k not in params and not (k == "scramble" and "randomize" in params)
     ]
     if unused:
@@ -312,6 +316,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--toroidal", action="store_true", help="distances on the torus (poisson_disk, sample_elimination)")
     p.add_argument("--factor", type=float, default=None, help="candidates per point (sample_elimination, 5)")
     p.add_argument("--iterations", type=int, default=None, help="relaxation budget (lloyd 200, gaussian_blue_noise 300)")
+    p.add_argument("--target", default=None, help="table target: bnot or step (ldbn, default bnot)")
+    p.add_argument("--tile", type=int, default=None, help="table side: 64, 128 or 256 (ldbn, default 128)")
+    p.add_argument("--chunk", type=int, default=None, help="permutation chunk, a power of two <= tile (ldbn, default 16)")
     p.add_argument("-o", "--output", required=True, help="output file; the extension picks the format")
     p.set_defaults(func=_cmd_sample)
 

@@ -1,0 +1,172 @@
+//! Table-driven and optimised blue noise: LDBN, Step, Fattal, CCVT, FPO.
+
+use pointillist::metrics::spectrum::{power_spectrum, radial_profile, SpectrumConfig};
+use pointillist::points::PointsView;
+use pointillist::pointset::*;
+use pointillist::prelude::*;
+
+/// Mean radial power over the lowest `bins` annuli (DC excluded).
+fn low_power(p: &PointSet, bins: usize) -> f64 {
+    let v = PointsView::unit_cube(&p.data, 2, "t").unwrap();
+    let spec = power_spectrum(
+        &[v],
+        &SpectrumConfig {
+            resolution: 128,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let prof = radial_profile(&spec);
+    prof.mean[1..=bins].iter().sum::<f64>() / bins as f64
+}
+
+/// Highest periodogram value below |k| = 100 and mean anisotropy (dB) of annuli 30..100, 4096 points.
+fn peaks(p: &PointSet) -> (f64, f64) {
+    let v = PointsView::unit_cube(&p.data, 2, "t").unwrap();
+    let k = 256usize;
+    let spec = power_spectrum(
+        &[v],
+        &SpectrumConfig {
+            resolution: k,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let prof = radial_profile(&spec);
+    let mut top: f64 = 0.0;
+    for (i, &pw) in spec.power.iter().enumerate() {
+        let (a, b) = ((i / k) as f64 - 128.0, (i % k) as f64 - 128.0);
+        if (a * a + b * b).sqrt() < 100.0 {
+            top = top.max(pw);
+        }
+    }
+    (top, prof.anisotropy[30..100].iter().sum::<f64>() / 70.0)
+}
+
+/// One point per cell of the k × k grid and per each of the n columns and rows.
+fn assert_stratified(p: &PointSet, what: &str) {
+    let n = p.data.len() / 2;
+    let k = (n as f64).sqrt().round() as usize;
+    let mut cells = vec![false; n];
+    let mut cols = vec![false; n];
+    let mut rows = vec![false; n];
+    for q in p.data.chunks_exact(2) {
+        assert!((0.0..1.0).contains(&q[0]) && (0.0..1.0).contains(&q[1]));
+        let c = (q[1] * k as f64) as usize * k + (q[0] * k as f64) as usize;
+        let (cx, ry) = ((q[0] * n as f64) as usize, (q[1] * n as f64) as usize);
+        assert!(
+            !cells[c] && !cols[cx] && !rows[ry],
+            "{what}: two points share a stratum"
+        );
+        cells[c] = true;
+        cols[cx] = true;
+        rows[ry] = true;
+    }
+}
+
+#[test]
+fn ldbn_reproduces_the_published_tables() {
+    let s = Ldbn::new(LdbnTarget::Bnot, 128, 16, None).unwrap();
+    let p = s.sample(128 * 128).unwrap();
+    let t = 1.0 / 128.0;
+    // Lines 0, 1 and 128 of tables_BlueNoise/tilesize_128/chunksize_m016.dat.
+    assert_eq!(&p.data[0..2], &[0.3125 * t, 0.4375 * t]);
+    assert_eq!(&p.data[2..4], &[(1.0 + 0.25) * t, 0.8125 * t]);
+    assert_eq!(&p.data[256..258], &[0.375 * t, (1.0 + 0.875) * t]);
+    // Lines 0 and 1 of tables_Step/tilesize_128/chunksize_m016.dat.
+    let p = Ldbn::new(LdbnTarget::Step, 128, 16, None)
+        .unwrap()
+        .sample(128 * 128)
+        .unwrap();
+    assert_eq!(
+        &p.data[0..4],
+        &[0.375 * t, 0.75 * t, (1.0 + 0.4375) * t, 0.6875 * t]
+    );
+}
+
+#[test]
+fn ldbn_is_stratified_blue_and_seeded() {
+    for (target, tile, chunk) in [
+        (LdbnTarget::Bnot, 128, 16),
+        (LdbnTarget::Bnot, 64, 8),
+        (LdbnTarget::Bnot, 256, 256),
+        (LdbnTarget::Step, 128, 16),
+    ] {
+        for seed in [None, Some(Seed(3)), Some(Seed(11))] {
+            for n in [1usize, 4, 64, 1024, 16384, 262144] {
+                if target == LdbnTarget::Step && n < 256 {
+                    continue; // refused: tested below
+                }
+                let p = Ldbn::new(target, tile, chunk, seed)
+                    .unwrap()
+                    .sample(n)
+                    .unwrap();
+                assert_eq!(p.data.len(), 2 * n);
+                assert_stratified(
+                    &p,
+                    &format!("{target:?} {tile}/{chunk} n={n} seed={seed:?}"),
+                );
+            }
+        }
+    }
+    // The permutations turn the lattice-like LD arrangement (chunk 1: sharp
+    // spectral peaks, strongly anisotropic) into isotropic blue noise.
+    let plain = peaks(
+        &Ldbn::new(LdbnTarget::Bnot, 128, 1, None)
+            .unwrap()
+            .sample(4096)
+            .unwrap(),
+    );
+    let blue = peaks(
+        &Ldbn::new(LdbnTarget::Bnot, 128, 16, None)
+            .unwrap()
+            .sample(4096)
+            .unwrap(),
+    );
+    assert!(
+        plain.0 > 200.0 && plain.1 > 10.0,
+        "plain LD: peak {}, anisotropy {} dB",
+        plain.0,
+        plain.1
+    );
+    assert!(
+        blue.0 < 40.0 && blue.1 < 2.0,
+        "LDBN: peak {}, anisotropy {} dB",
+        blue.0,
+        blue.1
+    );
+    let p = Ldbn::new(LdbnTarget::Bnot, 128, 16, None)
+        .unwrap()
+        .sample(4096)
+        .unwrap();
+    assert!(
+        low_power(&p, 16) < 0.05,
+        "LDBN low-frequency power {}",
+        low_power(&p, 16)
+    );
+    // Seeds move the tile; a seed is deterministic.
+    let a = Ldbn::new(LdbnTarget::Bnot, 128, 16, Some(Seed(1))).unwrap();
+    let b = Ldbn::new(LdbnTarget::Bnot, 128, 16, Some(Seed(2))).unwrap();
+    assert_eq!(a.sample(4096).unwrap(), a.sample(4096).unwrap());
+    assert_ne!(a.sample(4096).unwrap(), b.sample(4096).unwrap());
+}
+
+#[test]
+fn ldbn_refuses_bad_sizes_and_tables() {
+    let s = Ldbn::new(LdbnTarget::Bnot, 128, 16, None).unwrap();
+    for n in [2usize, 8, 200, 4095] {
+        let e = s.sample(n).unwrap_err().to_string();
+        assert!(e.contains("4^j"), "{e}");
+    }
+    assert!(Ldbn::new(LdbnTarget::Bnot, 128, 3, None).is_err());
+    assert!(Ldbn::new(LdbnTarget::Bnot, 100, 16, None).is_err());
+    let e = Ldbn::new(LdbnTarget::Step, 64, 16, None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("128/16"), "{e}");
+    // Step has no table below chunk 16, so small grids are refused.
+    let st = Ldbn::new(LdbnTarget::Step, 128, 16, None).unwrap();
+    assert!(st.sample(64).is_err());
+    assert!(st.sample(256).is_ok());
+    assert!(LdbnTarget::parse("bnot").is_ok() && LdbnTarget::parse("blue").is_err());
+}
