@@ -30,6 +30,7 @@ FACTORIES = {
     "ldbn": (lambda rng: pt.Ldbn(randomize="shift", rng=rng), 256),
     "lloyd": (lambda rng: pt.Lloyd(iterations=500, tolerance=0.05, rng=rng), 100),
     "gaussian_blue_noise": (lambda rng: pt.GaussianBlueNoise(iterations=30, rng=rng), 100),
+    "step_blue_noise": (lambda rng: pt.StepBlueNoise(rng=rng), 100),
     "sample_lloyd": (lambda rng: pt.SampleLloyd(3, iterations=5, probes_per_point=8, rng=rng), 100),
     "poisson_disk": (lambda rng: pt.PoissonDisk(2, rho=0.7, toroidal=True, rng=rng), 100),
 }

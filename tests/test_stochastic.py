@@ -171,3 +171,20 @@ def test_ldbn_errors() -> None:
         pt.Ldbn(tile=-1)
     with pytest.raises(ParameterError, match="randomize"):
         pt.Ldbn(randomize="owen")
+
+
+def test_step_blue_noise_is_a_step() -> None:
+    from pointillist.metrics import spectrum
+
+    s = pt.StepBlueNoise(rng=3)
+    x, rep = s.run(1024)
+    assert x.shape == (1024, 2) and rep["converged"] and rep["temperature"] < 1e-3
+    nu0 = 0.606 * np.sqrt(np.sqrt(3) * 1024 / 2)
+    prof = spectrum.radial_profile(spectrum.power_spectrum(x, resolution=128))
+    below = prof.mean[(prof.radii >= 1) & (prof.radii < 0.8 * nu0)].mean()
+    above = prof.mean[(prof.radii > 1.3 * nu0) & (prof.radii < 3 * nu0)].mean()
+    assert below < 0.03 and 0.85 < above < 1.15
+    with pytest.warns(pt.ConvergenceWarning, match="budget"):
+        pt.StepBlueNoise(iterations=5, rng=1).run(256)
+    with pytest.raises(ParameterError, match="critical"):
+        pt.StepBlueNoise(critical=2, rng=1).sample(100)

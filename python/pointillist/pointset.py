@@ -27,6 +27,7 @@ __all__ = [
     "SampleElimination",
     "ForcedRandom",
     "Ldbn",
+    "StepBlueNoise",
     "Lloyd",
     "GaussianBlueNoise",
     "void_and_cluster",
@@ -698,6 +699,81 @@ class GaussianBlueNoise(Sampler):
 
     def _sample(self, n: int) -> np.ndarray:
         return self.run(n)[0]
+
+
+class StepBlueNoise(Sampler):
+    """Step blue noise (2D torus): gradient descent on the pair correlation
+    function towards that of a step power spectrum (0 below ν₀, 1 above).
+
+    Starts from equal-area jittered points; each iteration is one exact
+    gradient step of the smoothed-PCF mismatch over ``radius`` mean spacings,
+    with the paper's temperature control (largest move T spacings, T from 1
+    to 10⁻³, ×0.9 after 5 steps without a new best). The best set is returned.
+    Stops when T reaches 10⁻³ (``converged``) or after ``iterations``, warning
+    (:class:`~pointillist.ConvergenceWarning`) in the second case.
+
+    Parameters
+    ----------
+    critical : float
+        ν₀ relative to the hexagonal lattice frequency √(√3 n / 2); 0.606 (the
+        paper's choice) is the largest step whose PCF stays non-negative.
+    radius : float
+        PCF range matched, in mean spacings (8).
+
+    References
+    ----------
+    .. [1] D. Heck, T. Schlömer, O. Deussen (2013). Blue noise sampling with controlled
+       aliasing. ACM TOG 32(3):25.
+    """
+
+    name = "step_blue_noise"
+    randomizations = ("random",)
+
+    def __init__(
+        self,
+        dim: int = 2,
+        *,
+        iterations: int = 2000,
+        critical: float = 0.606,
+        radius: float = 8.0,
+        progress: bool = False,
+        rng: RngLike = None,
+    ) -> None:
+        self.dim = _dim2(self.name, dim)
+        self.iterations = _iterations(iterations)
+        self.critical = float(critical)
+        self.radius = float(radius)
+        self.progress = bool(progress)
+        self._init_seed(rng, True)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim, "iterations": self.iterations, "critical": self.critical,
+                "radius": self.radius, "progress": self.progress}
+
+    def run(self, n: int) -> "tuple[np.ndarray, Dict[str, Any]]":
+        """``(points, report)``; the report has iterations, energy (best PCF mismatch),
+        temperature (final T) and converged."""
+        n = _as_int("n", n)
+        x, (its, energy, temp, converged) = _relax(
+            "step blue noise", self.iterations, self.progress,
+            lambda tick: _core.step_blue_noise(self.iterations, self.critical, self.radius, self.seed or 0, n, tick),
+        )
+        if n and self.iterations and not converged:
+            _budget_warning("step blue noise", its, f"temperature {temp:.3g} > 1e-3")
+        return x, {"iterations": its, "energy": energy, "temperature": temp, "converged": converged}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return self.run(n)[0]
+
+
+def _budget_warning(what: str, its: int, state: str) -> None:
+    import warnings
+
+    from pointillist.errors import ConvergenceWarning
+
+    warnings.warn(f"{what} stopped on its budget of {its} iterations ({state}); raise iterations",
+                  ConvergenceWarning, stacklevel=3)
 
 
 def void_and_cluster(size: int = 64, *, sigma: float = 1.5, rng: RngLike = None) -> np.ndarray:

@@ -21,6 +21,7 @@ from pointillist.pointset import (
     Rank1Lattice,
     SampleElimination,
     SampleLloyd,
+    StepBlueNoise,
     Stratified,
     WhiteNoise,
 )
@@ -67,6 +68,7 @@ ALL_SAMPLERS: Dict[str, Type[Sampler]] = {
         Ldbn,
         Lloyd,
         GaussianBlueNoise,
+        StepBlueNoise,
         SampleLloyd,
     )
 }

@@ -335,3 +335,20 @@ pub fn void_and_cluster<'py>(
         .map_err(|e| crate::errors::py_err(Error::param("size", e.to_string())))?;
     Ok(numpy::IntoPyArray::into_pyarray(arr, py))
 }
+
+/// Step blue noise: `(points, (iterations, energy, temperature, converged))`.
+#[pyfunction]
+#[pyo3(signature = (iterations, critical, radius, seed, n, progress=None))]
+pub fn step_blue_noise<'py>(
+    py: Python<'py>,
+    iterations: u32,
+    critical: f64,
+    radius: f64,
+    seed: u64,
+    n: i128,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Relaxed<'py>> {
+    let s = pointillist::pointset::StepBlueNoise::new(iterations, critical, radius, Seed(seed))
+        .map_err(crate::errors::py_err)?;
+    relax(py, n, 2, progress, move |n, obs, c| s.run(n, obs, c))
+}

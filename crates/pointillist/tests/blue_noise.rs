@@ -170,3 +170,88 @@ fn ldbn_refuses_bad_sizes_and_tables() {
     assert!(st.sample(256).is_ok());
     assert!(LdbnTarget::parse("bnot").is_ok() && LdbnTarget::parse("blue").is_err());
 }
+
+/// Radial profile (resolution 128) of a 2D set.
+fn profile(p: &PointSet) -> Vec<f64> {
+    let v = PointsView::unit_cube(&p.data, 2, "t").unwrap();
+    let spec = power_spectrum(
+        &[v],
+        &SpectrumConfig {
+            resolution: 128,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    radial_profile(&spec).mean
+}
+
+#[test]
+fn step_blue_noise_reaches_a_step_spectrum() {
+    use pointillist::cancel::Cancel;
+    let n = 1024;
+    let s = StepBlueNoise::new(2000, 0.606, 8.0, Seed(1)).unwrap();
+    let mut energies = Vec::new();
+    let (p, rep) = s
+        .run(
+            n,
+            &mut |_, e| {
+                energies.push(e);
+                true
+            },
+            Cancel::NEVER,
+        )
+        .unwrap();
+    assert!(rep.converged, "{rep:?}");
+    assert!(
+        energies.windows(2).all(|w| w[1] <= w[0]),
+        "the best energy never rises"
+    );
+    assert!(
+        rep.energy < 0.01 * energies[0],
+        "{} -> {}",
+        energies[0],
+        rep.energy
+    );
+    assert!(p.data.iter().all(|x| (0.0..1.0).contains(x)));
+    // ν₀ ≈ 18.0 for 1024 points: power ≈ 0 below, ≈ 1 (no peak) above.
+    let nu0 = s.frequency(n);
+    let prof = profile(&p);
+    let band = |lo: f64, hi: f64| {
+        let v: Vec<f64> = (1..prof.len())
+            .filter(|&b| (lo..hi).contains(&(b as f64)))
+            .map(|b| prof[b - 1])
+            .collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let (below, above) = (band(1.0, 0.8 * nu0), band(1.3 * nu0, 3.0 * nu0));
+    assert!(below < 0.03, "power below ν₀: {below}");
+    assert!((0.85..1.15).contains(&above), "power above ν₀: {above}");
+    let peak = (1..prof.len())
+        .filter(|&b| b as f64 > 1.1 * nu0)
+        .map(|b| prof[b - 1])
+        .fold(0.0, f64::max);
+    assert!(peak < 1.6, "a step has no peak, found {peak}");
+    // The target's PCF: g(0) = 1 − πν₀²/n, 0 at the realisable limit.
+    assert!(
+        step_pcf(
+            0.0,
+            StepBlueNoise::new(1, 0.606, 8.0, Seed(1))
+                .unwrap()
+                .frequency(n),
+            n
+        )
+        .abs()
+            < 0.01
+    );
+    // Deterministic, independent of the thread count.
+    let small = StepBlueNoise::new(30, 0.606, 8.0, Seed(2)).unwrap();
+    let a = small.sample(300).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    assert_eq!(a, pool.install(|| small.sample(300).unwrap()));
+    assert!(StepBlueNoise::new(10, 0.0, 8.0, Seed(1)).is_err());
+    assert!(StepBlueNoise::new(10, 0.6, 1.0, Seed(1)).is_err());
+    assert!(small.sample(10).is_err());
+}

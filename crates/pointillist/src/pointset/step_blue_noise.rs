@@ -1,0 +1,312 @@
+//! Step blue noise (2D torus): points whose pair correlation function is
+//! driven to that of a step power spectrum.
+//!
+//! Heck, Schlömer, Deussen 2013, "Blue Noise Sampling with Controlled
+//! Aliasing", ACM TOG 32(3):25. The target spectrum is 0 below the critical
+//! frequency ν₀ and 1 above; its PCF is
+//! `g(r) = 1 − (2πν₀²/n) · J₁(2πν₀ r) / (2πν₀ r)`, with ν₀ given, as in the
+//! paper, relative to the hexagonal lattice's `√(√3 n / 2)` (0.606 is the
+//! largest step whose PCF stays ≥ 0). The points minimise
+//! `E = Σ_b h (ĝ(r_b) − t_b)²` over bins of width h up to `radius` mean
+//! spacings, where ĝ is the Gaussian-smoothed PCF estimator on the torus,
+//! `ĝ(r) = Σ_{i≠j} κ_σ(r − r_ij) / (n(n−1) 2π r)`, and t_b the target
+//! smoothed the same way (so a process with PCF g has E[ĝ] = t). Each
+//! iteration is one exact gradient step of E (pairs histogrammed on a fine
+//! grid; the force table interpolated linearly), with the paper's step
+//! control: the largest move is T mean spacings; a step that does not lower
+//! the best energy counts as a failed attempt, one that raises it by 20 %
+//! is undone; after 5 failed attempts T is multiplied by 0.9, from 1 down
+//! to 10⁻³. Jacobi updates and integer histograms make the result
+//! independent of the thread count.
+
+use crate::cancel::Cancel;
+use crate::error::Error;
+use crate::points::{Domain, PointSet};
+use crate::pointset::pairs::{wrap, TorusPairs};
+use crate::pointset::RelaxationReport;
+use crate::sampler::Sampler;
+use crate::seed::{next_f64, Seed, Stream};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// Fine histogram cells per bin.
+const SUB: usize = 8;
+
+/// Step blue noise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepBlueNoise {
+    iterations: u32,
+    critical: f64,
+    radius: f64,
+    seed: Seed,
+}
+
+/// n jittered points, one in each cell of area 1/n: `round(√n)` rows, row j
+/// holding c_j ∈ {⌊n/rows⌋, ⌈n/rows⌉} cells of height c_j/n and width 1/c_j.
+/// Unlike white noise this start has little power at long wavelengths,
+/// which a PCF matched only over a few spacings would not remove.
+pub(crate) fn equal_area_jitter(n: usize, seed: Seed) -> Vec<[f64; 2]> {
+    let rows = ((n as f64).sqrt().round() as usize).clamp(1, n);
+    let mut rng = seed.rng(Stream::Block, 0);
+    let mut pts = Vec::with_capacity(n);
+    let mut y0 = 0usize; // points in the rows below, so the row starts at y0/n
+    for j in 0..rows {
+        let c = n / rows + usize::from(j < n % rows);
+        for i in 0..c {
+            let x = (i as f64 + next_f64(&mut rng)) / c as f64;
+            let y = (y0 as f64 + c as f64 * next_f64(&mut rng)) / n as f64;
+            pts.push([wrap(x), wrap(y)]);
+        }
+        y0 += c;
+    }
+    pts
+}
+
+/// The step target's PCF at distance r for n points and absolute critical frequency ν₀.
+pub fn step_pcf(r: f64, nu0: f64, n: usize) -> f64 {
+    let z = 2.0 * PI * nu0 * r;
+    let jinc = if z < 1e-8 { 0.5 } else { libm::j1(z) / z };
+    1.0 - 2.0 * PI * nu0 * nu0 / n as f64 * jinc
+}
+
+impl StepBlueNoise {
+    /// At most `iterations` gradient steps towards the step spectrum at
+    /// `critical` (0.606 in the paper, relative to the hexagonal lattice's
+    /// frequency), matching the PCF up to `radius` mean spacings (8).
+    ///
+    /// # Errors
+    /// critical outside (0, 1] or radius outside [2, 32].
+    pub fn new(iterations: u32, critical: f64, radius: f64, seed: Seed) -> Result<Self, Error> {
+        if !(critical > 0.0 && critical <= 1.0) {
+            return Err(Error::param(
+                "critical",
+                format!("{critical} is outside (0, 1] (0.606: the largest realisable step)"),
+            ));
+        }
+        if !(2.0..=32.0).contains(&radius) {
+            return Err(Error::param(
+                "radius",
+                format!("{radius} is outside [2, 32] mean spacings"),
+            ));
+        }
+        Ok(StepBlueNoise {
+            iterations,
+            critical,
+            radius,
+            seed,
+        })
+    }
+
+    /// The absolute critical frequency for n points.
+    pub fn frequency(&self, n: usize) -> f64 {
+        self.critical * (3f64.sqrt() * n as f64 / 2.0).sqrt()
+    }
+
+    /// Runs the optimisation; `observer(iteration, energy)` after each step
+    /// (false stops), `cancel` polled every iteration. The report's energy is
+    /// the best E, its `max_shift` the final T, and `converged` whether T
+    /// reached 10⁻³ within the budget.
+    ///
+    /// # Errors
+    /// n outside 16..2^22, or [`Error::Cancelled`].
+    pub fn run(
+        &self,
+        n: usize,
+        observer: &mut dyn FnMut(u32, f64) -> bool,
+        cancel: Cancel<'_>,
+    ) -> Result<(PointSet, RelaxationReport), Error> {
+        if !(16..1 << 22).contains(&n) {
+            return Err(Error::param(
+                "n",
+                format!("step blue noise needs 16 <= n < 4194304, got {n}"),
+            ));
+        }
+        let mut pts = equal_area_jitter(n, self.seed);
+        let spacing = 1.0 / (n as f64).sqrt();
+        let h = spacing / 8.0;
+        let sigma = h;
+        let rmax = (self.radius * spacing).min(0.5 - 4.0 * sigma);
+        let bins = (rmax / h).floor() as usize;
+        let hf = h / SUB as f64;
+        let reach = rmax + 4.0 * sigma;
+        let fine = (reach / hf).ceil() as usize;
+        let nu0 = self.frequency(n);
+        let kappa = |u: f64| (-u * u / (2.0 * sigma * sigma)).exp() / (sigma * (2.0 * PI).sqrt());
+        let rb: Vec<f64> = (0..bins).map(|b| (b as f64 + 0.5) * h).collect();
+        let rf: Vec<f64> = (0..fine).map(|f| (f as f64 + 0.5) * hf).collect();
+        // Smoothed target t_b = (1/r_b) ∫ κ(r_b − r) g(r) r dr.
+        let target: Vec<f64> = rb
+            .iter()
+            .map(|&r| {
+                let mut s = 0.0;
+                let mut q = 0.0;
+                while q < r + 4.0 * sigma {
+                    let x = q + 0.5 * hf / 4.0;
+                    s += kappa(r - x) * step_pcf(x, nu0, n) * x;
+                    q += hf / 4.0;
+                }
+                s * (hf / 4.0) / r
+            })
+            .collect();
+        // κ(r_b − ρ_f) for bins × fine cells within 4σ, as one dense table.
+        let norm = 2.0 / (n as f64 * (n as f64 - 1.0) * 2.0 * PI);
+        let energy_of = |hist: &[u64]| -> (f64, Vec<f64>) {
+            let mut e = 0.0;
+            let mut diff = vec![0.0; bins];
+            for b in 0..bins {
+                let lo = ((rb[b] - 4.0 * sigma) / hf).floor().max(0.0) as usize;
+                let hi = (((rb[b] + 4.0 * sigma) / hf).ceil() as usize).min(fine);
+                let s: f64 = (lo..hi)
+                    .map(|f| hist[f] as f64 * kappa(rb[b] - rf[f]))
+                    .sum();
+                let g = norm * s / rb[b];
+                diff[b] = g - target[b];
+                e += h * diff[b] * diff[b];
+            }
+            (e, diff)
+        };
+        let histogram = |pts: &[[f64; 2]]| -> Vec<u64> {
+            let pairs = TorusPairs::new(pts, reach);
+            (0..pts.len())
+                .into_par_iter()
+                .fold(
+                    || vec![0u64; fine],
+                    |mut acc, i| {
+                        pairs.visit(i, |j, _, _, r2| {
+                            if j > i {
+                                let f = (r2.sqrt() / hf) as usize;
+                                if f < fine {
+                                    acc[f] += 1;
+                                }
+                            }
+                        });
+                        acc
+                    },
+                )
+                .reduce(
+                    || vec![0u64; fine],
+                    |mut a, b| {
+                        a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
+                        a
+                    },
+                )
+        };
+        let mut hist = histogram(&pts);
+        let (mut energy, mut diff) = energy_of(&hist);
+        let mut best = pts.clone();
+        let mut best_energy = energy;
+        let mut best_diff = diff.clone();
+        let (mut t, t_min, mut attempts) = (1.0f64, 1e-3, 0u32);
+        let mut report = RelaxationReport {
+            iterations: 0,
+            energy,
+            max_shift: t,
+            converged: false,
+        };
+        for it in 0..self.iterations {
+            cancel.check()?;
+            // Force table F(ρ) = ∂E/∂r at the fine centres (and 0 at r = 0).
+            let force: Vec<f64> = rf
+                .iter()
+                .map(|&r| {
+                    let lo = (((r - 4.0 * sigma) / h).floor().max(0.0)) as usize;
+                    let hi = (((r + 4.0 * sigma) / h).ceil() as usize).min(bins);
+                    (lo..hi)
+                        .map(|b| {
+                            2.0 * h * diff[b] * norm / rb[b] * (rb[b] - r) / (sigma * sigma)
+                                * kappa(rb[b] - r)
+                        })
+                        .sum()
+                })
+                .collect();
+            let pairs = TorusPairs::new(&pts, reach);
+            let grads: Vec<[f64; 2]> = (0..n)
+                .into_par_iter()
+                .map(|i| {
+                    let (mut gx, mut gy) = (0.0, 0.0);
+                    pairs.visit(i, |_, dx, dy, r2| {
+                        let r = r2.sqrt();
+                        if r <= 0.0 {
+                            return;
+                        }
+                        let u = r / hf - 0.5;
+                        let f = if u <= 0.0 {
+                            force[0]
+                        } else {
+                            let k = u as usize;
+                            if k + 1 >= fine {
+                                0.0
+                            } else {
+                                let w = u - k as f64;
+                                force[k] * (1.0 - w) + force[k + 1] * w
+                            }
+                        };
+                        gx += f * dx / r;
+                        gy += f * dy / r;
+                    });
+                    [gx, gy]
+                })
+                .collect();
+            let gmax = grads
+                .iter()
+                .map(|g| (g[0] * g[0] + g[1] * g[1]).sqrt())
+                .fold(0.0f64, f64::max);
+            if gmax > 0.0 {
+                let step = t * spacing / gmax;
+                for (p, g) in pts.iter_mut().zip(&grads) {
+                    *p = [wrap(p[0] - step * g[0]), wrap(p[1] - step * g[1])];
+                }
+            }
+            hist = histogram(&pts);
+            (energy, diff) = energy_of(&hist);
+            attempts += 1;
+            if energy < best_energy {
+                attempts = 0;
+                best.clone_from(&pts);
+                best_energy = energy;
+                best_diff.clone_from(&diff);
+            } else if energy > 1.2 * best_energy {
+                attempts = 5;
+                pts.clone_from(&best);
+                diff.clone_from(&best_diff);
+            }
+            if attempts >= 5 {
+                attempts = 0;
+                t *= 0.9;
+            }
+            report = RelaxationReport {
+                iterations: it + 1,
+                energy: best_energy,
+                max_shift: t,
+                converged: t < t_min,
+            };
+            if !observer(it + 1, best_energy) || t < t_min {
+                break;
+            }
+        }
+        let data = best.iter().flat_map(|p| [p[0], p[1]]).collect();
+        Ok((
+            PointSet {
+                data,
+                dim: 2,
+                domain: Domain::UnitCube,
+            },
+            report,
+        ))
+    }
+}
+
+impl Sampler for StepBlueNoise {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn name(&self) -> &'static str {
+        "step_blue_noise"
+    }
+    fn sample(&self, n: usize) -> Result<PointSet, Error> {
+        if n == 0 {
+            return Ok(PointSet::empty(2));
+        }
+        Ok(self.run(n, &mut |_, _| true, Cancel::NEVER)?.0)
+    }
+}
