@@ -31,6 +31,7 @@ FACTORIES = {
     "lloyd": (lambda rng: pt.Lloyd(iterations=500, tolerance=0.05, rng=rng), 100),
     "gaussian_blue_noise": (lambda rng: pt.GaussianBlueNoise(iterations=30, rng=rng), 100),
     "step_blue_noise": (lambda rng: pt.StepBlueNoise(rng=rng), 100),
+    "fattal": (lambda rng: pt.Fattal(sweeps=10, rng=rng), 100),
     "sample_lloyd": (lambda rng: pt.SampleLloyd(3, iterations=5, probes_per_point=8, rng=rng), 100),
     "poisson_disk": (lambda rng: pt.PoissonDisk(2, rho=0.7, toroidal=True, rng=rng), 100),
 }

@@ -188,3 +188,14 @@ def test_step_blue_noise_is_a_step() -> None:
         pt.StepBlueNoise(iterations=5, rng=1).run(256)
     with pytest.raises(ParameterError, match="critical"):
         pt.StepBlueNoise(critical=2, rng=1).sample(100)
+
+
+def test_fattal_is_blue() -> None:
+    from pointillist.metrics import spectrum
+
+    x, rep = pt.Fattal(rng=2).run(2048)
+    assert x.shape == (2048, 2) and rep["sweeps"] == 100 and 0 < rep["acceptance"] < 1
+    prof = spectrum.radial_profile(spectrum.power_spectrum(x, resolution=128))
+    assert prof.mean[:12].mean() < 0.03
+    with pytest.raises(ParameterError, match="temperature"):
+        pt.Fattal(temperature=-1, rng=1).sample(100)

@@ -28,6 +28,7 @@ __all__ = [
     "ForcedRandom",
     "Ldbn",
     "StepBlueNoise",
+    "Fattal",
     "Lloyd",
     "GaussianBlueNoise",
     "void_and_cluster",
@@ -762,6 +763,73 @@ class StepBlueNoise(Sampler):
         if n and self.iterations and not converged:
             _budget_warning("step blue noise", its, f"temperature {temp:.3g} > 1e-3")
         return x, {"iterations": its, "energy": energy, "temperature": temp, "converged": converged}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return self.run(n)[0]
+
+
+class Fattal(Sampler):
+    """Kernel density model sampling (2D torus, uniform density): Metropolis
+    sweeps drawing the points from the Gibbs distribution ``exp(-E/T)`` of
+    the kernel density mismatch, which for a uniform density is the Gaussian
+    pair energy ``E = Σ exp(-r²/(2σ²))``.
+
+    Parameters
+    ----------
+    sweeps : int
+        Metropolis sweeps (one proposal per point each), from an equal-area jittered start.
+    temperature : float
+        T ≥ 0 in units of the energy of two coincident kernels. 0 is descent
+        (crystalline, sharp spectral peaks); the default 0.005 gives isotropic
+        blue noise. The paper's T (0.5) is in its own normalisation.
+    sigma : float
+        Kernel width in mean spacings (1).
+    step : float
+        Proposal scale in mean spacings (0.25).
+
+    The report's ``acceptance`` is the last sweep's accepted fraction.
+
+    References
+    ----------
+    .. [1] R. Fattal (2011). Blue-noise point sampling using kernel density model.
+       ACM TOG 30(4):48.
+    """
+
+    name = "fattal"
+    randomizations = ("random",)
+
+    def __init__(
+        self,
+        dim: int = 2,
+        *,
+        sweeps: int = 100,
+        temperature: float = 0.005,
+        sigma: float = 1.0,
+        step: float = 0.25,
+        progress: bool = False,
+        rng: RngLike = None,
+    ) -> None:
+        self.dim = _dim2(self.name, dim)
+        self.sweeps = _iterations(sweeps)
+        self.temperature = float(temperature)
+        self.sigma = float(sigma)
+        self.step = float(step)
+        self.progress = bool(progress)
+        self._init_seed(rng, True)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim, "sweeps": self.sweeps, "temperature": self.temperature,
+                "sigma": self.sigma, "step": self.step, "progress": self.progress}
+
+    def run(self, n: int) -> "tuple[np.ndarray, Dict[str, Any]]":
+        """``(points, report)``; the report has sweeps, energy and acceptance."""
+        n = _as_int("n", n)
+        x, (its, energy, acc, _) = _relax(
+            "fattal", self.sweeps, self.progress,
+            lambda tick: _core.fattal(self.sweeps, self.temperature, self.sigma, self.step, self.seed or 0, n, tick),
+        )
+        return x, {"sweeps": its, "energy": energy, "acceptance": acc}
 
     def _sample(self, n: int) -> np.ndarray:
         return self.run(n)[0]

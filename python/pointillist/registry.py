@@ -6,6 +6,7 @@ from typing import Dict, Type
 
 from pointillist.pointset import (
     CorrelatedMultiJittered,
+    Fattal,
     Fibonacci,
     ForcedRandom,
     GaussianBlueNoise,
@@ -69,6 +70,7 @@ ALL_SAMPLERS: Dict[str, Type[Sampler]] = {
         Lloyd,
         GaussianBlueNoise,
         StepBlueNoise,
+        Fattal,
         SampleLloyd,
     )
 }

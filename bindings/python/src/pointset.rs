@@ -352,3 +352,22 @@ pub fn step_blue_noise<'py>(
         .map_err(crate::errors::py_err)?;
     relax(py, n, 2, progress, move |n, obs, c| s.run(n, obs, c))
 }
+
+/// Fattal's kernel density model: `(points, (sweeps, energy, acceptance, true))`.
+#[pyfunction]
+#[pyo3(signature = (sweeps, temperature, sigma, step, seed, n, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn fattal<'py>(
+    py: Python<'py>,
+    sweeps: u32,
+    temperature: f64,
+    sigma: f64,
+    step: f64,
+    seed: u64,
+    n: i128,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Relaxed<'py>> {
+    let s = pointillist::pointset::Fattal::new(sweeps, temperature, sigma, step, Seed(seed))
+        .map_err(crate::errors::py_err)?;
+    relax(py, n, 2, progress, move |n, obs, c| s.run(n, obs, c))
+}

@@ -255,3 +255,65 @@ fn step_blue_noise_reaches_a_step_spectrum() {
     assert!(StepBlueNoise::new(10, 0.6, 1.0, Seed(1)).is_err());
     assert!(small.sample(10).is_err());
 }
+
+#[test]
+fn fattal_lowers_its_energy_and_is_blue() {
+    use pointillist::cancel::Cancel;
+    let n = 2048;
+    let s = Fattal::new(60, 0.005, 1.0, 0.25, Seed(3)).unwrap();
+    let mut energies = Vec::new();
+    let (p, rep) = s
+        .run(
+            n,
+            &mut |_, e| {
+                energies.push(e);
+                true
+            },
+            Cancel::NEVER,
+        )
+        .unwrap();
+    assert_eq!(rep.iterations, 60);
+    assert!(
+        rep.energy < energies[0],
+        "{} -> {}",
+        energies[0],
+        rep.energy
+    );
+    assert!(
+        rep.max_shift > 0.01 && rep.max_shift < 0.9,
+        "acceptance {}",
+        rep.max_shift
+    );
+    assert!(p.data.iter().all(|x| (0.0..1.0).contains(x)));
+    assert!(
+        low_power(&p, 12) < 0.03,
+        "low-frequency power {}",
+        low_power(&p, 12)
+    );
+    // Temperature buys isotropy: at T = 0 (pure descent) the set crystallises
+    // into sharp spectral peaks; at the default it stays blue without them.
+    let cold = Fattal::new(60, 0.0, 1.0, 0.25, Seed(3))
+        .unwrap()
+        .sample(4096)
+        .unwrap();
+    let warm = Fattal::new(60, 0.005, 1.0, 0.25, Seed(3))
+        .unwrap()
+        .sample(4096)
+        .unwrap();
+    let (pc, pw) = (peaks(&cold).0, peaks(&warm).0);
+    assert!(pw < 0.6 * pc, "peak at T = 0: {pc}, at T = 0.005: {pw}");
+    // Thread-count independence (coloured parallel sweeps, per-proposal streams).
+    let small = Fattal::new(5, 0.005, 1.0, 0.25, Seed(9)).unwrap();
+    let a = small.sample(3000).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    assert_eq!(a, pool.install(|| small.sample(3000).unwrap()));
+    // Small sets take the sequential path.
+    assert_eq!(small.sample(40).unwrap().data.len(), 80);
+    assert!(Fattal::new(5, -1.0, 1.0, 0.25, Seed(1)).is_err());
+    assert!(Fattal::new(5, 0.1, 0.0, 0.25, Seed(1)).is_err());
+    assert!(Fattal::new(5, 0.1, 1.0, 2.0, Seed(1)).is_err());
+    assert!(small.sample(8).is_err());
+}
