@@ -199,3 +199,18 @@ def test_fattal_is_blue() -> None:
     assert prof.mean[:12].mean() < 0.03
     with pytest.raises(ParameterError, match="temperature"):
         pt.Fattal(temperature=-1, rng=1).sample(100)
+
+
+def test_ccvt_converges_and_is_blue() -> None:
+    from pointillist.metrics import spectrum
+
+    x, rep = pt.Ccvt(capacity=64, rng=2).run(1024)
+    assert x.shape == (1024, 2) and rep["converged"] and rep["max_shift"] < 1e-9
+    prof = spectrum.radial_profile(spectrum.power_spectrum(x, resolution=128))
+    assert prof.mean[:8].mean() < 0.05
+    with pytest.warns(pt.ConvergenceWarning, match="budget"):
+        pt.Ccvt(iterations=1, rng=1).run(500)
+    with pytest.raises(ParameterError, match="capacity"):
+        pt.Ccvt(capacity=1, rng=1).sample(100)
+    with pytest.raises(ParameterError, match="capacity"):
+        pt.Ccvt(capacity=-5, rng=1).sample(100)

@@ -29,6 +29,7 @@ __all__ = [
     "Ldbn",
     "StepBlueNoise",
     "Fattal",
+    "Ccvt",
     "Lloyd",
     "GaussianBlueNoise",
     "void_and_cluster",
@@ -830,6 +831,66 @@ class Fattal(Sampler):
             lambda tick: _core.fattal(self.sweeps, self.temperature, self.sigma, self.step, self.seed or 0, n, tick),
         )
         return x, {"sweeps": its, "energy": energy, "acceptance": acc}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return self.run(n)[0]
+
+
+class Ccvt(Sampler):
+    """Capacity-constrained Voronoi tessellation on the 2D torus: every site
+    owns exactly ``capacity`` of ``n · capacity`` uniform samples; neighbouring
+    sites exchange samples while that lowers the energy, then move to their
+    centroids. Stops after an iteration without exchanges (``converged``) or on
+    the budget, warning (:class:`~pointillist.ConvergenceWarning`) then.
+
+    Parameters
+    ----------
+    capacity : int
+        Samples per site (128; the paper uses 1024), 4..4096.
+    neighbors : int
+        Exchange partners per site (8 nearest), 1..32.
+
+    References
+    ----------
+    .. [1] M. Balzer, T. Schlömer, O. Deussen (2009). Capacity-constrained point
+       distributions: a variant of Lloyd's method. ACM TOG 28(3):86.
+    """
+
+    name = "ccvt"
+    randomizations = ("random",)
+
+    def __init__(
+        self,
+        dim: int = 2,
+        *,
+        iterations: int = 200,
+        capacity: int = 128,
+        neighbors: int = 8,
+        progress: bool = False,
+        rng: RngLike = None,
+    ) -> None:
+        self.dim = _dim2(self.name, dim)
+        self.iterations = _iterations(iterations)
+        self.capacity = _as_int("capacity", capacity)
+        self.neighbors = _as_int("neighbors", neighbors)
+        self.progress = bool(progress)
+        self._init_seed(rng, True)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim, "iterations": self.iterations, "capacity": self.capacity,
+                "neighbors": self.neighbors, "progress": self.progress}
+
+    def run(self, n: int) -> "tuple[np.ndarray, Dict[str, Any]]":
+        """``(points, report)``; the report has iterations, energy, max_shift and converged."""
+        n = _as_int("n", n)
+        x, (its, energy, shift, converged) = _relax(
+            "ccvt", self.iterations, self.progress,
+            lambda tick: _core.ccvt(self.iterations, self.capacity, self.neighbors, self.seed or 0, n, tick),
+        )
+        if n > 1 and self.iterations and not converged:
+            _budget_warning("ccvt", its, "samples were still exchanged")
+        return x, {"iterations": its, "energy": energy, "max_shift": shift, "converged": converged}
 
     def _sample(self, n: int) -> np.ndarray:
         return self.run(n)[0]

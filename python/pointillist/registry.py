@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Dict, Type
 
 from pointillist.pointset import (
+    Ccvt,
     CorrelatedMultiJittered,
     Fattal,
     Fibonacci,
@@ -71,6 +72,7 @@ ALL_SAMPLERS: Dict[str, Type[Sampler]] = {
         GaussianBlueNoise,
         StepBlueNoise,
         Fattal,
+        Ccvt,
         SampleLloyd,
     )
 }

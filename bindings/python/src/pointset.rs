@@ -371,3 +371,26 @@ pub fn fattal<'py>(
         .map_err(crate::errors::py_err)?;
     relax(py, n, 2, progress, move |n, obs, c| s.run(n, obs, c))
 }
+
+/// Capacity-constrained Voronoi: `(points, (iterations, energy, max_shift, converged))`.
+#[pyfunction]
+#[pyo3(signature = (iterations, capacity, neighbors, seed, n, progress=None))]
+pub fn ccvt<'py>(
+    py: Python<'py>,
+    iterations: u32,
+    capacity: i64,
+    neighbors: i64,
+    seed: u64,
+    n: i128,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Relaxed<'py>> {
+    let size = |v: i64| usize::try_from(v).unwrap_or(0);
+    let s =
+        pointillist::pointset::Ccvt::new(iterations, size(capacity), size(neighbors), Seed(seed))
+            .map_err(crate::errors::py_err)?;
+    if n == 1 {
+        let p = run(py, move || s.sample(1))?;
+        return Ok((to_numpy(py, p.data, 2)?, (0, 0.0, 0.0, true)));
+    }
+    relax(py, n, 2, progress, move |n, obs, c| s.run(n, obs, c))
+}

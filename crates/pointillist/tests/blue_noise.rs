@@ -317,3 +317,67 @@ fn fattal_lowers_its_energy_and_is_blue() {
     assert!(Fattal::new(5, 0.1, 1.0, 2.0, Seed(1)).is_err());
     assert!(small.sample(8).is_err());
 }
+
+#[test]
+fn ccvt_converges_to_equal_capacity_blue_noise() {
+    use pointillist::cancel::Cancel;
+    let n = 2048;
+    let s = Ccvt::new(200, 64, 8, Seed(1)).unwrap();
+    let mut energies = Vec::new();
+    let (p, rep) = s
+        .run(
+            n,
+            &mut |_, e| {
+                energies.push(e);
+                true
+            },
+            Cancel::NEVER,
+        )
+        .unwrap();
+    // The paper's stopping rule: an iteration without exchanges.
+    assert!(rep.converged && rep.iterations < 200, "{rep:?}");
+    assert!(
+        rep.max_shift < 1e-9,
+        "sites sit at their centroids: {}",
+        rep.max_shift
+    );
+    assert!(
+        energies.windows(2).all(|w| w[1] <= w[0] * (1.0 + 1e-12)),
+        "the energy never rises"
+    );
+    // Hexagonal optimum of the CVT energy: 5/(18√3) / n.
+    let hex = 5.0 / (18.0 * 3f64.sqrt()) / n as f64;
+    assert!(
+        rep.energy < 1.1 * hex,
+        "energy {} vs hexagonal {hex}",
+        rep.energy
+    );
+    assert!(p.data.iter().all(|x| (0.0..1.0).contains(x)));
+    assert!(
+        low_power(&p, 12) < 0.05,
+        "low-frequency power {}",
+        low_power(&p, 12)
+    );
+    let p4 = Ccvt::new(200, 64, 8, Seed(1))
+        .unwrap()
+        .sample(4096)
+        .unwrap();
+    let (peak, aniso) = peaks(&p4);
+    assert!(
+        peak < 30.0 && aniso < 1.0,
+        "CCVT is not crystalline: peak {peak}, {aniso} dB"
+    );
+    let small = Ccvt::new(5, 16, 8, Seed(2)).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    assert_eq!(
+        small.sample(500).unwrap(),
+        pool.install(|| small.sample(500).unwrap())
+    );
+    assert_eq!(small.sample(1).unwrap().data.len(), 2);
+    assert_eq!(small.sample(3).unwrap().data.len(), 6);
+    assert!(Ccvt::new(5, 2, 8, Seed(1)).is_err());
+    assert!(Ccvt::new(5, 16, 0, Seed(1)).is_err());
+}

@@ -1,5 +1,6 @@
 //! Whole-set samplers: the points depend on `n` (no random access).
 
+mod ccvt;
 mod fattal;
 mod forced_random;
 mod gaussian_blue_noise;
@@ -20,6 +21,7 @@ mod stratified;
 mod void_and_cluster;
 mod white_noise;
 
+pub use ccvt::Ccvt;
 pub use fattal::Fattal;
 pub use forced_random::{pixel_of_rank, ForcedRandom, FORCED_RANDOM_MAX_POINTS};
 pub use gaussian_blue_noise::GaussianBlueNoise;
