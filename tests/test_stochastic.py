@@ -214,3 +214,15 @@ def test_ccvt_converges_and_is_blue() -> None:
         pt.Ccvt(capacity=1, rng=1).sample(100)
     with pytest.raises(ParameterError, match="capacity"):
         pt.Ccvt(capacity=-5, rng=1).sample(100)
+
+
+def test_fpo_maximises_the_minimum_distance() -> None:
+    x, rep = pt.Fpo(rng=2).run(1024)
+    assert x.shape == (1024, 2) and rep["converged"]
+    hex_spacing = np.sqrt(2 / (np.sqrt(3) * 1024))
+    d = neighbors.nearest_neighbors(x)
+    assert rep["min_distance"] > 0.9 and abs(d.min / hex_spacing - rep["min_distance"]) < 1e-9
+    white = neighbors.nearest_neighbors(pt.WhiteNoise(2, rng=1).sample(1024)).min / hex_spacing
+    assert rep["min_distance"] > 10 * white
+    with pytest.raises(ParameterError, match="tolerance"):
+        pt.Fpo(tolerance=-1, rng=1).sample(100)

@@ -30,6 +30,7 @@ __all__ = [
     "StepBlueNoise",
     "Fattal",
     "Ccvt",
+    "Fpo",
     "Lloyd",
     "GaussianBlueNoise",
     "void_and_cluster",
@@ -891,6 +892,59 @@ class Ccvt(Sampler):
         if n > 1 and self.iterations and not converged:
             _budget_warning("ccvt", its, "samples were still exchanged")
         return x, {"iterations": its, "energy": energy, "max_shift": shift, "converged": converged}
+
+    def _sample(self, n: int) -> np.ndarray:
+        return self.run(n)[0]
+
+
+class Fpo(Sampler):
+    """Farthest-point optimisation on the 2D torus (local variant): each point in
+    turn is moved to the centre of the largest empty circle of its hole, so the
+    minimum distance never decreases (δ ≈ 0.92 of the hexagonal spacing).
+
+    Stops when a sweep raises the mean nearest-neighbour distance by less than
+    ``tolerance`` (relative; ``converged``) or after ``iterations`` sweeps,
+    warning (:class:`~pointillist.ConvergenceWarning`) then. The report gives
+    ``min_distance`` and ``mean_distance`` relative to √(2/(√3 n)) (the paper's δ).
+
+    References
+    ----------
+    .. [1] T. Schlömer, D. Heck, O. Deussen (2011). Farthest-point optimized point sets
+       with maximized minimum distance. Proc. High Performance Graphics, 135–142.
+    """
+
+    name = "fpo"
+    randomizations = ("random",)
+
+    def __init__(
+        self,
+        dim: int = 2,
+        *,
+        iterations: int = 200,
+        tolerance: float = 1e-5,
+        progress: bool = False,
+        rng: RngLike = None,
+    ) -> None:
+        self.dim = _dim2(self.name, dim)
+        self.iterations = _iterations(iterations)
+        self.tolerance = float(tolerance)
+        self.progress = bool(progress)
+        self._init_seed(rng, True)
+        self._freeze()
+
+    def _params(self) -> Dict[str, Any]:
+        return {"dim": self.dim, "iterations": self.iterations, "tolerance": self.tolerance, "progress": self.progress}
+
+    def run(self, n: int) -> "tuple[np.ndarray, Dict[str, Any]]":
+        """``(points, report)``; the report has iterations, min_distance, mean_distance, converged."""
+        n = _as_int("n", n)
+        x, (its, dmin, dmean, converged) = _relax(
+            "fpo", self.iterations, self.progress,
+            lambda tick: _core.fpo(self.iterations, self.tolerance, self.seed or 0, n, tick),
+        )
+        if n and self.iterations and not converged:
+            _budget_warning("fpo", its, f"tolerance {self.tolerance} not reached")
+        return x, {"iterations": its, "min_distance": dmin, "mean_distance": dmean, "converged": converged}
 
     def _sample(self, n: int) -> np.ndarray:
         return self.run(n)[0]

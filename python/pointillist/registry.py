@@ -10,6 +10,7 @@ from pointillist.pointset import (
     Fattal,
     Fibonacci,
     ForcedRandom,
+    Fpo,
     GaussianBlueNoise,
     Grid,
     Hammersley,
@@ -73,6 +74,7 @@ ALL_SAMPLERS: Dict[str, Type[Sampler]] = {
         StepBlueNoise,
         Fattal,
         Ccvt,
+        Fpo,
         SampleLloyd,
     )
 }

@@ -85,6 +85,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pointset::step_blue_noise, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::fattal, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::ccvt, m)?)?;
+    m.add_function(wrap_pyfunction!(pointset::fpo, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::ldbn_tables, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::lloyd, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::gaussian_blue_noise, m)?)?;

@@ -394,3 +394,19 @@ pub fn ccvt<'py>(
     }
     relax(py, n, 2, progress, move |n, obs, c| s.run(n, obs, c))
 }
+
+/// Farthest-point optimisation: `(points, (iterations, δ_min, δ_mean, converged))`.
+#[pyfunction]
+#[pyo3(signature = (iterations, tolerance, seed, n, progress=None))]
+pub fn fpo<'py>(
+    py: Python<'py>,
+    iterations: u32,
+    tolerance: f64,
+    seed: u64,
+    n: i128,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Relaxed<'py>> {
+    let s = pointillist::pointset::Fpo::new(iterations, tolerance, Seed(seed))
+        .map_err(crate::errors::py_err)?;
+    relax(py, n, 2, progress, move |n, obs, c| s.run(n, obs, c))
+}

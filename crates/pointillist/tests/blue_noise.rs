@@ -381,3 +381,54 @@ fn ccvt_converges_to_equal_capacity_blue_noise() {
     assert!(Ccvt::new(5, 2, 8, Seed(1)).is_err());
     assert!(Ccvt::new(5, 16, 0, Seed(1)).is_err());
 }
+
+#[test]
+fn fpo_never_lowers_the_minimum_distance_and_reaches_the_papers_level() {
+    use pointillist::cancel::Cancel;
+    use pointillist::metrics::neighbors::nearest_neighbors;
+    let n = 2048;
+    let s = Fpo::new(200, 1e-5, Seed(1)).unwrap();
+    let mut deltas = Vec::new();
+    let (p, rep) = s
+        .run(
+            n,
+            &mut |_, d| {
+                deltas.push(d);
+                true
+            },
+            Cancel::NEVER,
+        )
+        .unwrap();
+    assert!(rep.converged, "{rep:?}");
+    assert!(
+        deltas.windows(2).all(|w| w[1] >= w[0]),
+        "δ must never fall: {deltas:?}"
+    );
+    // The paper's δ_X = d_min / √(2/(√3 n)): ≈ 0.93 (global FPO); local ≥ 0.9.
+    assert!(rep.energy > 0.9, "δ = {}", rep.energy);
+    // The report agrees with an independent nearest-neighbour computation.
+    let nn = nearest_neighbors(PointsView::unit_cube(&p.data, 2, "t").unwrap(), true).unwrap();
+    let hex = (2.0 / (3f64.sqrt() * n as f64)).sqrt();
+    assert!(
+        (nn.min / hex - rep.energy).abs() < 1e-12 && (nn.mean / hex - rep.max_shift).abs() < 1e-9
+    );
+    assert!(p.data.iter().all(|x| (0.0..1.0).contains(x)));
+    assert!(
+        low_power(&p, 12) < 0.05,
+        "low-frequency power {}",
+        low_power(&p, 12)
+    );
+    let a = Fpo::new(3, 0.0, Seed(4)).unwrap();
+    assert_eq!(a.sample(500).unwrap(), a.sample(500).unwrap());
+    assert_ne!(
+        a.sample(500).unwrap(),
+        Fpo::new(3, 0.0, Seed(5)).unwrap().sample(500).unwrap()
+    );
+    // Tiny sets (the grid wraps onto itself) still work.
+    for m in [8usize, 9, 20] {
+        let q = Fpo::new(20, 0.0, Seed(2)).unwrap().sample(m).unwrap();
+        assert_eq!(q.data.len(), 2 * m);
+    }
+    assert!(Fpo::new(3, -1.0, Seed(1)).is_err());
+    assert!(a.sample(5).is_err());
+}

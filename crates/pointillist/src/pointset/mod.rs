@@ -3,6 +3,7 @@
 mod ccvt;
 mod fattal;
 mod forced_random;
+mod fpo;
 mod gaussian_blue_noise;
 mod grid;
 mod hammersley;
@@ -24,6 +25,7 @@ mod white_noise;
 pub use ccvt::Ccvt;
 pub use fattal::Fattal;
 pub use forced_random::{pixel_of_rank, ForcedRandom, FORCED_RANDOM_MAX_POINTS};
+pub use fpo::Fpo;
 pub use gaussian_blue_noise::GaussianBlueNoise;
 pub use grid::Grid;
 pub use hammersley::Hammersley;
