@@ -3,7 +3,8 @@
 Run: python benchmarks/bench_samplers.py
 Targets (issue 4, 2 cores): Poisson disk of ~4,096 2D points (same radius and
 candidates) ≥ 300× scipy; Bridson 2D with 10^6 points < 1 s on one core;
-pmj02 4,096 points < 5 ms; pmj02bn < 100 ms.
+pmj02 4,096 points < 5 ms; pmj02bn < 100 ms; Gaussian blue noise 4,096
+points < 2 s for its iteration budget; FPO 4,096 points < 1 s.
 """
 
 from __future__ import annotations
@@ -39,6 +40,12 @@ def main() -> None:
     row("sample elimination 4,096 (5x candidates)", best(lambda: pt.SampleElimination(2, rng=1).sample(4096), repeat=3))
     row("Gaussian blue noise 4,096, 300 iterations", best(lambda: pt.GaussianBlueNoise(rng=1).sample(4096), repeat=1), target="< 2 s")
     row("Lloyd 4,096 to 0.02 spacings", best(lambda: pt.Lloyd(iterations=1000, rng=1).sample(4096), repeat=1))
+    row("FPO 4,096 (to convergence, one core: sequential)", best(lambda: pt.Fpo(rng=1).sample(4096), repeat=2), target="< 1 s")
+    row("step blue noise 4,096 (to T = 1e-3)", best(lambda: pt.StepBlueNoise(rng=1).sample(4096), repeat=1))
+    row("Fattal 4,096, 100 sweeps", best(lambda: pt.Fattal(rng=1).sample(4096), repeat=1))
+    row("CCVT 4,096, capacity 128 (to convergence)", best(lambda: pt.Ccvt(rng=1).sample(4096), repeat=1))
+    row("LDBN 4,096", best(lambda: pt.Ldbn().sample(4096)))
+    row("LDBN 2^20", best(lambda: pt.Ldbn().sample(1 << 20), repeat=3))
     row("correlated multi-jittered 10^6", best(lambda: pt.CorrelatedMultiJittered(rng=1).sample(10**6), repeat=2))
 
 

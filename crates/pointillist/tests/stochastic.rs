@@ -563,3 +563,29 @@ fn sample_lloyd_lowers_energy_in_higher_dimensions() {
     assert!(SampleLloyd::new(0, 5, 8, Seed(1)).is_err());
     assert!(SampleLloyd::new(2, 5, 0, Seed(1)).is_err());
 }
+
+#[test]
+#[ignore = "timing"]
+fn bridson_scaling() {
+    for n in [10_000usize, 100_000, 1_000_000] {
+        let s = PoissonDisk::new(
+            2,
+            PoissonRadius::Relative(0.7),
+            PoissonMethod::Bridson,
+            30,
+            1,
+            true,
+            Seed(1),
+        )
+        .unwrap();
+        let r = s.distance(n).unwrap();
+        let t = Instant::now();
+        let all = s.fill(r).unwrap();
+        let el = t.elapsed();
+        println!(
+            "n {n}: {:?}, {:.1} ns/point",
+            el,
+            el.as_nanos() as f64 / (all.len() / 2) as f64
+        );
+    }
+}

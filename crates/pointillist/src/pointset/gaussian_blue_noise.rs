@@ -119,8 +119,22 @@ impl GaussianBlueNoise {
                         let q = pts[j];
                         let (mut dx, mut dy) = (p[0] - q[0], p[1] - q[1]);
                         if self.toroidal {
-                            dx -= dx.round();
-                            dy -= dy.round();
+                            // Minimal image by branches (`round` is a libm call
+                            // on baseline x86-64); |dx|, |dy| < 1.
+                            dx += if dx > 0.5 {
+                                -1.0
+                            } else if dx < -0.5 {
+                                1.0
+                            } else {
+                                0.0
+                            };
+                            dy += if dy > 0.5 {
+                                -1.0
+                            } else if dy < -0.5 {
+                                1.0
+                            } else {
+                                0.0
+                            };
                         }
                         let rr = dx * dx + dy * dy;
                         if rr < cutoff * cutoff {

@@ -31,6 +31,7 @@ use crate::points::{Domain, PointSet};
 use crate::sampler::{Sampler, ONE_MINUS_EPSILON};
 use crate::seed::{next_below, next_f64, Seed, Stream};
 use crate::warp::normal_quantile;
+use rand_core::Rng as _;
 use rand_pcg::Pcg64Mcg;
 
 /// The algorithm.
@@ -292,8 +293,25 @@ impl Grid {
         if hx >= reach && hx < g - reach && hy >= reach && hy < g - reach {
             // Interior cell: no wrap and no bounds checks; distances need no
             // toroidal fold because every neighbour is within 2r < 1/2.
-            let base = hx * g + hy;
             let cells = &self.cells;
+            if reach == 2 {
+                // The 5 × 5 block as 5 runs of 5 contiguous cells, each
+                // tested without branches (vectorised); nearest rows first.
+                for ox in [0i64, -1, 1, -2, 2] {
+                    let at = 2 * ((hx + ox) * g + hy - 2) as usize;
+                    let row = &cells[at..at + 10];
+                    let mut hit = false;
+                    for c in row.chunks_exact(2) {
+                        let (dx, dy) = (x - c[0], y - c[1]);
+                        hit |= dx * dx + dy * dy < self.r2;
+                    }
+                    if hit {
+                        return false;
+                    }
+                }
+                return true;
+            }
+            let base = hx * g + hy;
             for &dlt in &self.deltas {
                 let idx = 2 * (base + dlt) as usize;
                 let (dx, dy) = (x - cells[idx], y - cells[idx + 1]);
@@ -363,6 +381,9 @@ impl Grid {
 
 fn bridson(g: &mut Grid, rng: &mut Pcg64Mcg, k: u32) {
     let d = g.dim;
+    if d == 2 {
+        return bridson_2d(g, rng, k);
+    }
     let r = g.r2.sqrt();
     let first: Vec<f64> = (0..d).map(|_| next_f64(rng)).collect();
     g.push(&first);
@@ -420,6 +441,73 @@ fn bridson(g: &mut Grid, rng: &mut Pcg64Mcg, k: u32) {
             }
             if inside && g.far_enough(&cand[..d]) {
                 let idx = g.push(&cand[..d]);
+                active.push(idx);
+                placed = true;
+                break;
+            }
+        }
+        if !placed {
+            active.swap_remove(a);
+        }
+    }
+}
+
+/// Bridson in the plane: one 64-bit draw gives both 32-bit offsets of a
+/// candidate in the square [−2r, 2r)², kept when it falls in the annulus.
+fn bridson_2d(g: &mut Grid, rng: &mut Pcg64Mcg, k: u32) {
+    let r = g.r2.sqrt();
+    let (r2, r4) = (g.r2, 4.0 * g.r2);
+    let scale = 4.0 * r / 4_294_967_296.0;
+    let first = [next_f64(rng), next_f64(rng)];
+    g.push(&first);
+    let mut active = vec![0usize];
+    while !active.is_empty() {
+        let a = next_below(rng, active.len() as u64) as usize;
+        let base = active[a];
+        let (bx, by) = (g.pts[2 * base], g.pts[2 * base + 1]);
+        let mut placed = false;
+        for _ in 0..k {
+            let (mut dx, mut dy);
+            let mut tries = 0;
+            loop {
+                let bits = rng.next_u64();
+                dx = (bits >> 32) as f64 * scale - 2.0 * r;
+                dy = (bits & 0xffff_ffff) as f64 * scale - 2.0 * r;
+                let q = dx * dx + dy * dy;
+                tries += 1;
+                if (q >= r2 && q <= r4) || tries == 64 {
+                    break;
+                }
+            }
+            let (mut x, mut y) = (bx + dx, by + dy);
+            if g.toroidal {
+                // |offset| ≤ 2r < 1: one wrap suffices.
+                x += if x < 0.0 {
+                    1.0
+                } else if x >= 1.0 {
+                    -1.0
+                } else {
+                    0.0
+                };
+                y += if y < 0.0 {
+                    1.0
+                } else if y >= 1.0 {
+                    -1.0
+                } else {
+                    0.0
+                };
+                x = x.min(ONE_MINUS_EPSILON);
+                y = y.min(ONE_MINUS_EPSILON);
+            } else if !((0.0..1.0).contains(&x) && (0.0..1.0).contains(&y)) {
+                continue;
+            }
+            let ok = if g.scan_all {
+                g.far_enough(&[x, y])
+            } else {
+                g.far_enough_2d(x, y)
+            };
+            if ok {
+                let idx = g.push(&[x, y]);
                 active.push(idx);
                 placed = true;
                 break;
