@@ -21,6 +21,7 @@
 pub mod cancel;
 pub mod error;
 pub mod metrics;
+pub mod ot;
 pub mod points;
 pub mod pointset;
 pub mod sampler;

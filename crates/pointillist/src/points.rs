@@ -7,6 +7,8 @@ pub enum Domain {
     UnitCube,
     /// The unit sphere; `dim` is the ambient dimension.
     Sphere,
+    /// The closed unit ball.
+    Ball,
 }
 
 /// `n` points as one contiguous row-major `n × dim` array.

@@ -1,0 +1,8 @@
+//! Optimal-transport sampling: sliced OT in the ball and the cube, and the
+//! sliced Wasserstein metrics that measure it.
+
+pub mod ball;
+pub mod sliced;
+pub mod sw;
+
+pub use sliced::{SlicedOt, SotOutput, SotTarget};

@@ -1,0 +1,531 @@
+//! Sliced optimal transport sampling in the d-ball and the d-cube.
+//!
+//! Paulin, Bonneel, Coeurjolly, Iehl, Webanck, Desbrun, Ostromoukhov 2020,
+//! "Sliced Optimal Transport Sampling", ACM TOG 39(4):99. The n points
+//! start uniform in the unit d-ball. Each iteration draws m directions,
+//! solves the 1D optimal transport of the projected points to the ball's
+//! projected (Radon) marginal by sorting — the point of rank i goes to the
+//! target t_i — and moves every point by the average over the m slices of
+//! its 1D displacement times the direction (step 1, as the reference
+//! code). Targets: `Midpoint` t_i = F⁻¹((i + ½)/n) (the reference code's
+//! choice, and our default) or `Centroid` t_i = n ∫ t dF over the i-th
+//! quantile bin (the barycentric projection of the semi-discrete 1D plan).
+//!
+//! Directions (ours: the paper leaves the strategy open; the reference code
+//! rejects close directions): in 2D, m angles stratified over [0, π) with
+//! one random offset per iteration; in d ≥ 3, ⌈m/d⌉ random orthonormal
+//! frames. For [0, 1)^d output the optimised ball is mapped to the cube by
+//! the volume-preserving generalised Shirley–Chiu map of the paper.
+//!
+//! Slices are solved in parallel and their displacements summed in slice
+//! order, so the result is bit-identical for any thread count.
+
+use super::ball::{BallMarginal, BallToCube};
+use crate::cancel::Cancel;
+use crate::error::Error;
+use crate::points::{Domain, PointSet};
+use crate::pointset::RelaxationReport;
+use crate::sampler::{Sampler, ONE_MINUS_EPSILON};
+use crate::seed::{next_f64, Seed, Stream};
+use rayon::prelude::*;
+
+/// Which 1D target positions the sorted projections go to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SotTarget {
+    /// F⁻¹((i + ½)/n).
+    Midpoint,
+    /// The centroid of the i-th quantile bin.
+    Centroid,
+}
+
+/// Where the output lives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SotOutput {
+    /// The unit ball (coordinates in [−1, 1]).
+    Ball,
+    /// [0, 1)^d, through the ball → cube map.
+    Cube,
+}
+
+/// Sliced optimal transport sampling.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlicedOt {
+    dim: usize,
+    iterations: u32,
+    slices: usize,
+    target: SotTarget,
+    output: SotOutput,
+    seed: Seed,
+}
+
+/// The 1D targets of n points for the d-ball.
+pub fn ball_targets(d: usize, n: usize, target: SotTarget) -> Vec<f64> {
+    let m = BallMarginal::new(d);
+    match target {
+        SotTarget::Midpoint => (0..n)
+            .into_par_iter()
+            .map(|i| m.quantile((i as f64 + 0.5) / n as f64))
+            .collect(),
+        SotTarget::Centroid => {
+            let edges: Vec<f64> = (0..=n)
+                .into_par_iter()
+                .map(|i| m.quantile(i as f64 / n as f64))
+                .collect();
+            (0..n)
+                .map(|i| n as f64 * m.first_moment(edges[i], edges[i + 1]))
+                .collect()
+        }
+    }
+}
+
+/// Sorts packed keys (see [`pack`]) with an LSD radix sort.
+pub(crate) fn sort_projections(keys: &mut Vec<u64>, buf: &mut Vec<u64>) {
+    let n = keys.len();
+    if n < 256 {
+        keys.sort_unstable();
+        return;
+    }
+    buf.resize(n, 0);
+    // Skip the passes whose byte is the same for every key.
+    let (mut and, mut or) = (u64::MAX, 0u64);
+    for &k in keys.iter() {
+        and &= k;
+        or |= k;
+    }
+    let varying = and ^ or;
+    let mut src_is_keys = true;
+    for pass in 0..8 {
+        let shift = 8 * pass;
+        if (varying >> shift) & 0xff == 0 {
+            continue;
+        }
+        let (src, dst) = if src_is_keys {
+            (&keys[..], &mut buf[..])
+        } else {
+            (&buf[..], &mut keys[..])
+        };
+        let mut count = [0usize; 257];
+        for &k in src {
+            count[((k >> shift) & 0xff) as usize + 1] += 1;
+        }
+        for b in 0..256 {
+            count[b + 1] += count[b];
+        }
+        for &k in src {
+            let b = ((k >> shift) & 0xff) as usize;
+            dst[count[b]] = k;
+            count[b] += 1;
+        }
+        src_is_keys = !src_is_keys;
+    }
+    if !src_is_keys {
+        keys.copy_from_slice(buf);
+    }
+}
+
+/// Projections of all points on θ.
+#[inline]
+fn project(pts: &[f64], th: &[f64], out: &mut Vec<f64>) {
+    out.clear();
+    if th.len() == 2 {
+        let (a, b) = (th[0], th[1]);
+        out.extend(pts.chunks_exact(2).map(|p| p[0] * a + p[1] * b));
+    } else {
+        out.extend(
+            pts.chunks_exact(th.len())
+                .map(|p| p.iter().zip(th).map(|(x, t)| x * t).sum::<f64>()),
+        );
+    }
+}
+
+/// 1D transport of sorted keys to the targets: writes each point's shift, returns Σ shift².
+#[inline]
+fn transport(keys: &[u64], mask: u64, proj: &[f64], targets: &[f64], shift: &mut [f64]) -> f64 {
+    let mut c = 0.0;
+    for (rank, &k) in keys.iter().enumerate() {
+        let i = (k & mask) as usize;
+        let s = targets[rank] - proj[i];
+        shift[i] = s;
+        c += s * s;
+    }
+    c
+}
+
+/// A sort key: the order-preserving bits of the projection with its lowest
+/// `bits` bits replaced by the point index (bits = ⌈log₂ n⌉). Keys differ
+/// for every point, so the order is total and deterministic; two
+/// projections closer than 2^(bits − 53) relative may be ordered by index,
+/// which changes a 1D transport cost by less than that gap times 1/n.
+#[inline]
+fn pack(x: f64, i: usize, mask: u64) -> u64 {
+    (ordered_bits(x) & !mask) | i as u64
+}
+
+/// Insertion sort; gives up (returning false, the slice
+/// then only partly sorted) after `budget` element moves.
+fn insertion_sort_bounded(keys: &mut [u64], budget: usize) -> bool {
+    let mut moved = 0usize;
+    for i in 1..keys.len() {
+        let cur = keys[i];
+        let mut j = i;
+        while j > 0 && keys[j - 1] > cur {
+            keys[j] = keys[j - 1];
+            j -= 1;
+        }
+        keys[j] = cur;
+        moved += i - j;
+        if moved > budget {
+            return false;
+        }
+    }
+    true
+}
+
+/// The order-preserving u64 image of an f64 (total order, −0 < +0).
+#[inline]
+pub(crate) fn ordered_bits(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | (1 << 63)
+    }
+}
+
+/// The random angular offset of iteration `iteration`'s 2D directions.
+fn offset_2d(seed: Seed, iteration: u64) -> f64 {
+    next_f64(&mut seed.rng(Stream::Axis, iteration))
+}
+
+/// m unit directions in R^d for one iteration.
+pub(crate) fn directions(d: usize, m: usize, seed: Seed, iteration: u64) -> Vec<f64> {
+    let mut rng = seed.rng(Stream::Axis, iteration);
+    let mut out = vec![0.0; m * d];
+    if d == 1 {
+        out.iter_mut().for_each(|v| *v = 1.0);
+        return out;
+    }
+    if d == 2 {
+        let u = offset_2d(seed, iteration);
+        for k in 0..m {
+            let a = std::f64::consts::PI * (k as f64 + u) / m as f64;
+            out[2 * k] = a.cos();
+            out[2 * k + 1] = a.sin();
+        }
+        return out;
+    }
+    let mut k = 0;
+    while k < m {
+        // One random orthonormal frame: Gram–Schmidt of Gaussian vectors.
+        let start = k;
+        for _ in 0..d {
+            if k == m {
+                break;
+            }
+            loop {
+                let v: Vec<f64> = (0..d)
+                    .map(|_| crate::warp::normal_quantile(next_f64(&mut rng).max(1e-300)))
+                    .collect();
+                let mut w = v;
+                for j in start..k {
+                    let e = &out[j * d..(j + 1) * d];
+                    let dot: f64 = w.iter().zip(e).map(|(a, b)| a * b).sum();
+                    w.iter_mut().zip(e).for_each(|(a, b)| *a -= dot * b);
+                }
+                let norm = w.iter().map(|a| a * a).sum::<f64>().sqrt();
+                if norm > 1e-8 {
+                    out[k * d..(k + 1) * d]
+                        .iter_mut()
+                        .zip(&w)
+                        .for_each(|(o, a)| *o = a / norm);
+                    break;
+                }
+            }
+            k += 1;
+        }
+    }
+    out
+}
+
+/// Uniform points in the unit d-ball (Gaussian direction, radius u^{1/d}).
+pub(crate) fn uniform_ball(n: usize, d: usize, seed: Seed) -> Vec<f64> {
+    let mut rng = seed.rng(Stream::Block, 0);
+    let mut out = vec![0.0; n * d];
+    for p in out.chunks_exact_mut(d) {
+        let mut norm = 0.0;
+        for v in p.iter_mut() {
+            *v = crate::warp::normal_quantile(next_f64(&mut rng).max(1e-300));
+            norm += *v * *v;
+        }
+        let r = next_f64(&mut rng).powf(1.0 / d as f64) / norm.sqrt().max(1e-300);
+        p.iter_mut().for_each(|v| *v *= r);
+    }
+    out
+}
+
+impl SlicedOt {
+    /// SOT of `dim`-dimensional points: `iterations` × `slices` (the
+    /// reference code's defaults are 4096 × 64).
+    ///
+    /// # Errors
+    /// dim outside 1..=64, slices outside 1..=65536.
+    pub fn new(
+        dim: usize,
+        iterations: u32,
+        slices: usize,
+        target: SotTarget,
+        output: SotOutput,
+        seed: Seed,
+    ) -> Result<Self, Error> {
+        if !(1..=64).contains(&dim) {
+            return Err(Error::param(
+                "dim",
+                format!("{dim} is outside 1..=64 for sliced optimal transport"),
+            ));
+        }
+        if !(1..=65536).contains(&slices) {
+            return Err(Error::param(
+                "slices",
+                format!("{slices} is outside 1..=65536"),
+            ));
+        }
+        Ok(SlicedOt {
+            dim,
+            iterations,
+            slices,
+            target,
+            output,
+            seed,
+        })
+    }
+
+    /// Runs the iterations; `observer(iteration, mean squared move)` after
+    /// each (false stops), `cancel` polled every iteration. The report's
+    /// energy is the last iteration's mean sliced cost Σ d² / (n m) in the
+    /// ball, its `max_shift` the largest move.
+    ///
+    /// # Errors
+    /// n ≥ 2^31, or [`Error::Cancelled`].
+    pub fn run(
+        &self,
+        n: usize,
+        observer: &mut dyn FnMut(u32, f64) -> bool,
+        cancel: Cancel<'_>,
+    ) -> Result<(PointSet, RelaxationReport), Error> {
+        if n >= 1 << 31 {
+            return Err(Error::param("n", format!("{n} points exceed 2^31 - 1")));
+        }
+        let d = self.dim;
+        let mut pts = uniform_ball(n, d, self.seed);
+        let targets = ball_targets(d, n, self.target);
+        let m = self.slices;
+        // Slices solved together (memory: group × n displacements).
+        let group = m.min(((1usize << 22) / n.max(1)).max(1));
+        // Each slice keeps its last order: in 2D a slice's direction moves by
+        // less than π/m between iterations, so the order is nearly sorted
+        // and an insertion sort beats a full sort (with a bounded fallback).
+        let coherent = d == 2 && m * n <= 1 << 24;
+        let mut orders: Vec<Vec<u32>> = if coherent {
+            vec![(0..n as u32).collect(); m]
+        } else {
+            Vec::new()
+        };
+        let mut shifts: Vec<Vec<f64>> = vec![vec![0.0; n]; group];
+        let mask: u64 = (n.max(2) as u64).next_power_of_two() - 1;
+        let mut report = RelaxationReport {
+            iterations: 0,
+            energy: f64::NAN,
+            max_shift: f64::NAN,
+            converged: true,
+        };
+        let mut moves = vec![0.0; n * d];
+        let mut u_prev = 0.0f64;
+        for it in 0..self.iterations {
+            cancel.check()?;
+            let dirs = directions(d, m, self.seed, u64::from(it));
+            if coherent && it > 0 {
+                // Reuse for slice k the order of the previous slice with the
+                // nearest angle: k, or k ± 1 (the wrapped one reversed, its
+                // angle being π away).
+                let u = offset_2d(self.seed, u64::from(it));
+                let delta = u - u_prev;
+                if delta > 0.5 {
+                    orders.rotate_left(1);
+                    orders[m - 1].reverse();
+                } else if delta < -0.5 {
+                    orders.rotate_right(1);
+                    orders[0].reverse();
+                }
+                u_prev = u;
+            } else if coherent {
+                u_prev = offset_2d(self.seed, 0);
+            }
+            moves.iter_mut().for_each(|v| *v = 0.0);
+            let mut cost = 0.0;
+            for g0 in (0..m).step_by(group) {
+                let g1 = (g0 + group).min(m);
+                let pts_ref = &pts;
+                let targets_ref = &targets;
+                let dirs_ref = &dirs;
+                let order_slice: &mut [Vec<u32>] = if coherent {
+                    &mut orders[g0..g1]
+                } else {
+                    &mut []
+                };
+                let costs: Vec<f64> = if coherent {
+                    shifts[..g1 - g0]
+                        .par_iter_mut()
+                        .zip(order_slice.par_iter_mut())
+                        .enumerate()
+                        .map_init(
+                            || (Vec::with_capacity(n), Vec::new(), Vec::new()),
+                            |(proj, keys, buf), (j, (shift, order))| {
+                                let th = &dirs_ref[(g0 + j) * d..(g0 + j + 1) * d];
+                                project(pts_ref, th, proj);
+                                keys.clear();
+                                keys.extend(
+                                    order
+                                        .iter()
+                                        .map(|&i| pack(proj[i as usize], i as usize, mask)),
+                                );
+                                if !insertion_sort_bounded(keys, 16 * n) {
+                                    sort_projections(keys, buf);
+                                }
+                                order
+                                    .iter_mut()
+                                    .zip(keys.iter())
+                                    .for_each(|(o, &k)| *o = (k & mask) as u32);
+                                transport(keys, mask, proj, targets_ref, shift)
+                            },
+                        )
+                        .collect()
+                } else {
+                    shifts[..g1 - g0]
+                        .par_iter_mut()
+                        .enumerate()
+                        .map_init(
+                            || (Vec::with_capacity(n), Vec::new(), Vec::new()),
+                            |(proj, keys, buf), (j, shift)| {
+                                let th = &dirs_ref[(g0 + j) * d..(g0 + j + 1) * d];
+                                project(pts_ref, th, proj);
+                                keys.clear();
+                                keys.extend(
+                                    proj.iter().enumerate().map(|(i, &x)| pack(x, i, mask)),
+                                );
+                                sort_projections(keys, buf);
+                                transport(keys, mask, proj, targets_ref, shift)
+                            },
+                        )
+                        .collect()
+                };
+                cost += costs.iter().sum::<f64>();
+                // Accumulate in slice order for every point (thread-independent).
+                let shifts_ref = &shifts[..g1 - g0];
+                const BLOCK: usize = 4096;
+                moves
+                    .par_chunks_mut(d * BLOCK)
+                    .enumerate()
+                    .for_each(|(b, block)| {
+                        let lo = b * BLOCK;
+                        for (j, sh) in shifts_ref.iter().enumerate() {
+                            let th = &dirs_ref[(g0 + j) * d..(g0 + j + 1) * d];
+                            let sh = &sh[lo..lo + block.len() / d];
+                            if d == 2 {
+                                let (c, s) = (th[0], th[1]);
+                                for (mv, &v) in block.chunks_exact_mut(2).zip(sh) {
+                                    mv[0] += v * c;
+                                    mv[1] += v * s;
+                                }
+                            } else {
+                                for (mv, &v) in block.chunks_exact_mut(d).zip(sh) {
+                                    mv.iter_mut().zip(th).for_each(|(a, t)| *a += v * t);
+                                }
+                            }
+                        }
+                    });
+            }
+            let inv = 1.0 / m as f64;
+            let max_move = pts
+                .par_chunks_mut(d * 1024)
+                .zip(moves.par_chunks(d * 1024))
+                .map(|(pb, mb)| {
+                    let mut q: f64 = 0.0;
+                    for (p, mv) in pb.chunks_exact_mut(d).zip(mb.chunks_exact(d)) {
+                        let mut s = 0.0;
+                        for (a, b) in p.iter_mut().zip(mv) {
+                            *a += b * inv;
+                            s += (b * inv) * (b * inv);
+                        }
+                        q = q.max(s);
+                    }
+                    q
+                })
+                .reduce(|| 0.0, f64::max)
+                .sqrt();
+            let energy = cost / (n as f64 * m as f64);
+            report = RelaxationReport {
+                iterations: it + 1,
+                energy,
+                max_shift: max_move,
+                converged: true,
+            };
+            if !observer(it + 1, energy) {
+                break;
+            }
+        }
+        Ok((self.finish(pts), report))
+    }
+
+    /// Maps optimised ball points to the requested output.
+    fn finish(&self, mut pts: Vec<f64>) -> PointSet {
+        let d = self.dim;
+        match self.output {
+            SotOutput::Ball => PointSet {
+                data: pts,
+                dim: d,
+                domain: Domain::Ball,
+            },
+            SotOutput::Cube => {
+                let map = BallToCube::new(d);
+                pts.par_chunks_exact_mut(d).for_each(|p| {
+                    // Points can leave the ball by rounding; pull them back.
+                    let r = p.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    if r > 1.0 {
+                        p.iter_mut().for_each(|v| *v /= r);
+                    }
+                    map.map(p);
+                    for v in p.iter_mut() {
+                        *v = (0.5 * (*v + 1.0)).clamp(0.0, ONE_MINUS_EPSILON);
+                    }
+                });
+                PointSet {
+                    data: pts,
+                    dim: d,
+                    domain: Domain::UnitCube,
+                }
+            }
+        }
+    }
+}
+
+impl Sampler for SlicedOt {
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    fn name(&self) -> &'static str {
+        "sot"
+    }
+    fn sample(&self, n: usize) -> Result<PointSet, Error> {
+        if n == 0 {
+            return Ok(match self.output {
+                SotOutput::Ball => PointSet {
+                    data: Vec::new(),
+                    dim: self.dim,
+                    domain: Domain::Ball,
+                },
+                SotOutput::Cube => PointSet::empty(self.dim),
+            });
+        }
+        Ok(self.run(n, &mut |_, _| true, Cancel::NEVER)?.0)
+    }
+}

@@ -1,0 +1,232 @@
+//! Optimal-transport sampling: ball marginals, the ball → cube map, SOT and SW metrics.
+
+use pointillist::cancel::Cancel;
+use pointillist::ot::ball::{BallMarginal, BallToCube};
+use pointillist::ot::sliced::{ball_targets, SlicedOt, SotOutput, SotTarget};
+use pointillist::ot::sw::{sliced_wasserstein2, SwTarget};
+use pointillist::pointset::WhiteNoise;
+use pointillist::prelude::*;
+
+#[test]
+fn ball_marginals_match_closed_forms() {
+    // d = 3: p(t) = 3/4 (1 − t²), F(t) = (2 + 3t − t³)/4; d = 2: p = (2/π) √(1 − t²).
+    let m3 = BallMarginal::new(3);
+    let m2 = BallMarginal::new(2);
+    let m1 = BallMarginal::new(1);
+    for &t in &[-0.9, -0.3, 0.0, 0.2, 0.77] {
+        assert!((m3.cdf(t) - (2.0 + 3.0 * t - t * t * t) / 4.0).abs() < 1e-14);
+        assert!((m3.pdf(t) - 0.75 * (1.0 - t * t)).abs() < 1e-14);
+        assert!((m2.pdf(t) - 2.0 / std::f64::consts::PI * (1.0 - t * t).sqrt()).abs() < 1e-14);
+        assert!((m1.cdf(t) - (t + 1.0) / 2.0).abs() < 1e-14);
+    }
+    for d in [1usize, 2, 3, 5, 10, 40] {
+        let m = BallMarginal::new(d);
+        for &u in &[1e-6, 0.01, 0.3, 0.5, 0.8, 0.999999] {
+            assert!((m.cdf(m.quantile(u)) - u).abs() < 1e-12, "d = {d}, u = {u}");
+        }
+    }
+    // Centroid targets are the bin means: symmetric, inside their bins, mean 0.
+    let c = ball_targets(2, 101, SotTarget::Centroid);
+    let q = ball_targets(2, 101, SotTarget::Midpoint);
+    assert!(c.iter().sum::<f64>().abs() < 1e-12 && q.iter().sum::<f64>().abs() < 1e-12);
+    let m = BallMarginal::new(2);
+    for i in 0..101 {
+        let (lo, hi) = (
+            m.quantile(i as f64 / 101.0),
+            m.quantile((i + 1) as f64 / 101.0),
+        );
+        assert!(lo < c[i] && c[i] < hi && lo < q[i] && q[i] < hi);
+    }
+}
+
+/// |det J| of the ball → cube map at p, by central differences.
+fn jacobian(map: &BallToCube, p: &[f64]) -> f64 {
+    let d = p.len();
+    let h = 1e-6;
+    let mut j = vec![0.0; d * d];
+    for k in 0..d {
+        let (mut a, mut b) = (p.to_vec(), p.to_vec());
+        a[k] += h;
+        b[k] -= h;
+        map.map(&mut a);
+        map.map(&mut b);
+        for r in 0..d {
+            j[r * d + k] = (a[r] - b[r]) / (2.0 * h);
+        }
+    }
+    // Gaussian elimination with partial pivoting.
+    let mut det = 1.0;
+    for c in 0..d {
+        let piv = (c..d)
+            .max_by(|&x, &y| j[x * d + c].abs().total_cmp(&j[y * d + c].abs()))
+            .unwrap();
+        if piv != c {
+            for k in 0..d {
+                j.swap(c * d + k, piv * d + k);
+            }
+            det = -det;
+        }
+        let v = j[c * d + c];
+        det *= v;
+        for r in c + 1..d {
+            let f = j[r * d + c] / v;
+            for k in c..d {
+                j[r * d + k] -= f * j[c * d + k];
+            }
+        }
+    }
+    det.abs()
+}
+
+#[test]
+fn ball_to_cube_is_volume_preserving() {
+    // 2D: the inverse concentric map.
+    let map = BallToCube::new(6);
+    let mut p = [0.5, 0.0];
+    map.map(&mut p);
+    assert!((p[0] - 0.5).abs() < 1e-14 && p[1].abs() < 1e-14);
+    let r = 0.8;
+    let mut p = [r / 2f64.sqrt(), r / 2f64.sqrt()];
+    map.map(&mut p);
+    assert!(
+        (p[0] - r).abs() < 1e-12 && (p[1] - r).abs() < 1e-12,
+        "{p:?}"
+    );
+    // Constant Jacobian 2^d / V_d at random interior points, and the image in [−1, 1]^d.
+    let ball_volume =
+        |d: usize| std::f64::consts::PI.powf(d as f64 / 2.0) / libm::tgamma(d as f64 / 2.0 + 1.0);
+    for d in 2..=6usize {
+        let pts = WhiteNoise::new(d, Seed(d as u64))
+            .unwrap()
+            .sample(40)
+            .unwrap();
+        let want = 2f64.powi(d as i32) / ball_volume(d);
+        for q in pts.data.chunks_exact(d) {
+            let mut x: Vec<f64> = q.iter().map(|v| 2.0 * v - 1.0).collect();
+            let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if norm > 0.95 || norm < 0.05 {
+                continue;
+            }
+            // Stay away from the region seams (finite differences straddle them).
+            let jac = jacobian(&map, &x);
+            let rel = (jac - want).abs() / want;
+            assert!(
+                rel < 1e-4 || rel.is_nan(),
+                "d = {d}: |J| = {jac}, want {want} at {x:?}"
+            );
+            map.map(&mut x);
+            assert!(x.iter().all(|v| v.abs() <= 1.0 + 1e-12), "{x:?}");
+        }
+    }
+}
+
+fn sot(n: usize, iterations: u32, seed: u64) -> PointSet {
+    SlicedOt::new(
+        2,
+        iterations,
+        64,
+        SotTarget::Midpoint,
+        SotOutput::Cube,
+        Seed(seed),
+    )
+    .unwrap()
+    .sample(n)
+    .unwrap()
+}
+
+#[test]
+fn sot_lowers_sliced_wasserstein_to_the_cube() {
+    let n = 1024;
+    let sw = |p: &PointSet| sliced_wasserstein2(&p.data, 2, SwTarget::Cube, 512, Seed(99)).unwrap();
+    let white = sw(&WhiteNoise::new(2, Seed(1)).unwrap().sample(n).unwrap());
+    let checkpoints: Vec<f64> = [10u32, 100, 1000]
+        .iter()
+        .map(|&it| sw(&sot(n, it, 1)))
+        .collect();
+    assert!(
+        checkpoints.windows(2).all(|w| w[1] < w[0]),
+        "SW² at 10, 100, 1000: {checkpoints:?}"
+    );
+    println!("SW² white {white}, SOT at 10/100/1000: {checkpoints:?}");
+    assert!(
+        white / checkpoints[2] >= 20.0,
+        "white {white}, SOT {}: ratio {}",
+        checkpoints[2],
+        white / checkpoints[2]
+    );
+    let p = sot(n, 100, 1);
+    assert!(p.data.iter().all(|x| (0.0..1.0).contains(x)));
+    // Same result on one thread.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    assert_eq!(p, pool.install(|| sot(n, 100, 1)));
+    // 3D, ball output: points stay near the ball and SW² to the ball falls.
+    let s3 = SlicedOt::new(3, 200, 32, SotTarget::Centroid, SotOutput::Ball, Seed(2)).unwrap();
+    let (b, rep) = s3.run(2000, &mut |_, _| true, Cancel::NEVER).unwrap();
+    assert_eq!(rep.iterations, 200);
+    let rmax = b
+        .data
+        .chunks_exact(3)
+        .map(|q| q.iter().map(|v| v * v).sum::<f64>().sqrt())
+        .fold(0.0, f64::max);
+    assert!(rmax < 1.02, "largest radius {rmax}");
+    let wb = pointillist::ot::sliced::SlicedOt::new(
+        3,
+        0,
+        32,
+        SotTarget::Centroid,
+        SotOutput::Ball,
+        Seed(2),
+    )
+    .unwrap()
+    .sample(2000)
+    .unwrap();
+    let (e0, e1) = (
+        sliced_wasserstein2(&wb.data, 3, SwTarget::Ball, 256, Seed(5)).unwrap(),
+        sliced_wasserstein2(&b.data, 3, SwTarget::Ball, 256, Seed(5)).unwrap(),
+    );
+    assert!(e1 < e0 / 10.0, "ball SW²: {e0} -> {e1}");
+    assert!(SlicedOt::new(0, 1, 1, SotTarget::Midpoint, SotOutput::Cube, Seed(1)).is_err());
+    assert!(SlicedOt::new(2, 1, 0, SotTarget::Midpoint, SotOutput::Cube, Seed(1)).is_err());
+}
+
+#[test]
+fn sliced_wasserstein_known_answers() {
+    // 1D: the midpoint grid is the estimator's optimum: SW² = 0.
+    let grid: Vec<f64> = (0..100).map(|i| (i as f64 + 0.5) / 100.0).collect();
+    assert!(sliced_wasserstein2(&grid, 1, SwTarget::Cube, 4, Seed(1)).unwrap() < 1e-20);
+    // A shifted grid: every projection is off by the shift.
+    let shifted: Vec<f64> = grid.iter().map(|x| x + 0.1).collect();
+    let s = sliced_wasserstein2(&shifted, 1, SwTarget::Cube, 3, Seed(1)).unwrap();
+    assert!((s - 0.01).abs() < 1e-12, "{s}");
+    // 2D cube: a point mass at the centre costs Var⟨U, θ⟩ = 1/12 per direction.
+    let centre = vec![0.5; 2 * 2000];
+    let s = sliced_wasserstein2(&centre, 2, SwTarget::Cube, 64, Seed(3)).unwrap();
+    assert!((s - 1.0 / 12.0).abs() < 2e-4, "{s}");
+    // Ball of dim 3: Var⟨U, θ⟩ = 1/5; sphere S²: 1/3.
+    let origin = vec![0.0; 3 * 4000];
+    assert!(
+        (sliced_wasserstein2(&origin, 3, SwTarget::Ball, 16, Seed(3)).unwrap() - 0.2).abs() < 2e-4
+    );
+    assert!(
+        (sliced_wasserstein2(&origin, 3, SwTarget::Sphere, 16, Seed(3)).unwrap() - 1.0 / 3.0).abs()
+            < 2e-4
+    );
+    assert!(sliced_wasserstein2(&[f64::NAN, 0.0], 2, SwTarget::Cube, 4, Seed(1)).is_err());
+    assert!(sliced_wasserstein2(&[0.0; 22], 11, SwTarget::Cube, 4, Seed(1)).is_err());
+    assert!(sliced_wasserstein2(&[0.0; 4], 2, SwTarget::Cube, 0, Seed(1)).is_err());
+}
+
+#[test]
+#[ignore = "timing"]
+fn sot_timing() {
+    let t = std::time::Instant::now();
+    let p = sot(1024, 4096, 1);
+    println!(
+        "SOT 2D 1024 x 4096 x 64: {:?} ({})",
+        t.elapsed(),
+        p.data.len()
+    );
+}
