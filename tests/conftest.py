@@ -34,6 +34,7 @@ FACTORIES = {
     "fattal": (lambda rng: pt.Fattal(sweeps=10, rng=rng), 100),
     "ccvt": (lambda rng: pt.Ccvt(capacity=32, rng=rng), 100),
     "fpo": (lambda rng: pt.Fpo(rng=rng), 100),
+    "sot": (lambda rng: pt.SlicedOT(3, iterations=20, slices=8, rng=rng), 100),
     "sample_lloyd": (lambda rng: pt.SampleLloyd(3, iterations=5, probes_per_point=8, rng=rng), 100),
     "poisson_disk": (lambda rng: pt.PoissonDisk(2, rho=0.7, toroidal=True, rng=rng), 100),
 }

@@ -8,7 +8,7 @@
 
 from __future__ import annotations
 
-from pointillist import io, warp
+from pointillist import io, ot, warp
 from pointillist._core import VERSION as __version__
 from pointillist.errors import BalanceWarning, ConvergenceWarning, ParameterError
 from pointillist.pointset import (
@@ -35,6 +35,7 @@ from pointillist.pointset import (
     Stratified,
     WhiteNoise,
 )
+from pointillist.ot import SlicedOT
 from pointillist.registry import ALL_SAMPLERS
 from pointillist.sampler import Sampler, Sequence
 from pointillist.sequence import (
@@ -63,6 +64,7 @@ __all__ = [
     "Fattal",
     "Ccvt",
     "Fpo",
+    "SlicedOT",
     "GaussianBlueNoise",
     "Grid",
     "Halton",

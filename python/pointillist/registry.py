@@ -28,6 +28,7 @@ from pointillist.pointset import (
     Stratified,
     WhiteNoise,
 )
+from pointillist.ot import SlicedOT
 from pointillist.sampler import Sampler
 from pointillist.sequence import (
     DigitalNet,
@@ -75,6 +76,7 @@ ALL_SAMPLERS: Dict[str, Type[Sampler]] = {
         Fattal,
         Ccvt,
         Fpo,
+        SlicedOT,
         SampleLloyd,
     )
 }

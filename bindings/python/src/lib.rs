@@ -4,6 +4,7 @@ mod arrays;
 mod detach;
 mod errors;
 mod metrics;
+mod ot;
 mod pointset;
 mod sequence;
 mod warp;
@@ -86,6 +87,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pointset::fattal, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::ccvt, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::fpo, m)?)?;
+    m.add_function(wrap_pyfunction!(ot::sot, m)?)?;
+    m.add_function(wrap_pyfunction!(ot::sliced_wasserstein, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::ldbn_tables, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::lloyd, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::gaussian_blue_noise, m)?)?;

@@ -206,11 +206,11 @@ pub fn ldbn_tables(target: &str) -> PyResult<Vec<(usize, usize)>> {
     Ok(pointillist::pointset::ldbn_tables(t))
 }
 
-type Relaxed<'py> = (Bound<'py, PyArray2<f64>>, (u32, f64, f64, bool));
+pub(crate) type Relaxed<'py> = (Bound<'py, PyArray2<f64>>, (u32, f64, f64, bool));
 
 /// Runs an iterative sampler without the GIL: Ctrl-C cancels it and
 /// `progress(iteration)` is called about every 100 ms with the GIL.
-fn relax<'py>(
+pub(crate) fn relax<'py>(
     py: Python<'py>,
     n: i128,
     dim: usize,

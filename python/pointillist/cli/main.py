@@ -85,6 +85,7 @@ def _build(args: argparse.Namespace) -> Any:
         "target": args.target,
         "tile": args.tile,
         "chunk": args.chunk,
+        "slices": args.slices,
     }
     for pname, p in params.items():
         if pname in ("self", "rng"):
@@ -100,7 +101,7 @@ def _build(args: argparse.Namespace) -> Any:
         k
         for k in ("scramble", "order", "base", "bases", "korobov", "generating_vector", "alpha", "matrices",
                   "rho", "radius", "method", "candidates", "factor", "iterations",
-                  "target", "tile", "chunk")
+                  "target", "tile", "chunk", "slices")
         if getattr(args, k) is not None and k not in params and not (k == "scramble" and "randomize" in params)
     ]
     if unused:
@@ -149,6 +150,7 @@ def _metric_names() -> List[str]:
         "spectrum.power_spectrum",
         "spectrum.radial_profile",
         "pair_correlation.pair_correlation",
+        "ot.sliced_wasserstein",
     ]
 
 
@@ -183,6 +185,12 @@ def _cmd_metric(args: argparse.Namespace) -> int:
         for x in sets:
             b = discrepancy.star_bounds(x, seed=args.seed or 0)
             print(f"{b.lower!r} {b.upper!r} {'exact' if b.exact else 'bounds'}")
+        return 0
+    if fn == "sliced_wasserstein":
+        from pointillist import ot
+
+        for x in sets:
+            print(repr(ot.sliced_wasserstein(x, args.target, directions=args.directions, seed=args.seed or 0)))
         return 0
     if fn == "t_value":
         for x in sets:
@@ -315,8 +323,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--candidates", type=int, default=None, help="Bridson candidates per active point (poisson_disk, 30)")
     p.add_argument("--toroidal", action="store_true", help="distances on the torus (poisson_disk, sample_elimination)")
     p.add_argument("--factor", type=float, default=None, help="candidates per point (sample_elimination, 5)")
-    p.add_argument("--iterations", type=int, default=None, help="relaxation budget (lloyd 200, gaussian_blue_noise 300)")
-    p.add_argument("--target", default=None, help="table target: bnot or step (ldbn, default bnot)")
+    p.add_argument("--iterations", type=int, default=None, help="iteration budget (lloyd 200, gaussian_blue_noise 300, step_blue_noise 2000, ccvt 200, fpo 200, sot 4096)")
+    p.add_argument("--target", default=None, help="ldbn table target: bnot or step; sot 1D targets: midpoint or centroid")
+    p.add_argument("--slices", type=int, default=None, help="directions per iteration (sot, default 64)")
     p.add_argument("--tile", type=int, default=None, help="table side: 64, 128 or 256 (ldbn, default 128)")
     p.add_argument("--chunk", type=int, default=None, help="permutation chunk, a power of two <= tile (ldbn, default 16)")
     p.add_argument("-o", "--output", required=True, help="output file; the extension picks the format")
@@ -342,7 +351,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--r-max", type=float, default=None, help="PCF largest radius (default 2.5 n^(-1/d))")
     p.add_argument("--bins", type=int, default=None, help="PCF bins (default 100)")
     p.add_argument("--sigma", type=float, default=None, help="PCF kernel width (default 0.05 n^(-1/d))")
-    p.add_argument("--seed", type=int, default=None, help="seed of randomised bounds (star_bounds)")
+    p.add_argument("--seed", type=int, default=None, help="seed of randomised bounds (star_bounds) or directions (sliced_wasserstein)")
+    p.add_argument("--target", choices=["cube", "ball", "sphere"], default="cube",
+                   help="uniform reference measure (sliced_wasserstein, default cube)")
+    p.add_argument("--directions", type=int, default=512, help="directions (sliced_wasserstein, default 512)")
     p.add_argument("-o", "--output", default=None, help="write array results here (.npy or text)")
     p.set_defaults(func=_cmd_metric)
 

@@ -1,0 +1,80 @@
+//! Bindings of `pointillist::ot`: sliced optimal transport sampling and the
+//! sliced Wasserstein metrics.
+
+use crate::arrays::borrow;
+use crate::detach::run;
+use crate::errors::py_err;
+use crate::pointset::{relax, Relaxed};
+use numpy::PyReadonlyArray2;
+use pointillist::ot::sw::{sliced_wasserstein2, SwTarget};
+use pointillist::ot::{SlicedOt, SotOutput, SotTarget};
+use pointillist::seed::Seed;
+use pointillist::Error;
+use pyo3::prelude::*;
+
+/// Sliced OT sampling: `(points, (iterations, cost, max_move, true))`.
+#[pyfunction]
+#[pyo3(signature = (dim, iterations, slices, target, output, seed, n, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sot<'py>(
+    py: Python<'py>,
+    dim: i64,
+    iterations: u32,
+    slices: i64,
+    target: &str,
+    output: &str,
+    seed: u64,
+    n: i128,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Relaxed<'py>> {
+    let target = match target {
+        "midpoint" => SotTarget::Midpoint,
+        "centroid" => SotTarget::Centroid,
+        other => {
+            return Err(py_err(Error::param(
+                "target",
+                format!("{other:?} is not one of midpoint, centroid"),
+            )))
+        }
+    };
+    let output = match output {
+        "cube" => SotOutput::Cube,
+        "ball" => SotOutput::Ball,
+        other => {
+            return Err(py_err(Error::param(
+                "output",
+                format!("{other:?} is not one of cube, ball"),
+            )))
+        }
+    };
+    let size = |v: i64| usize::try_from(v).unwrap_or(0);
+    let s = SlicedOt::new(
+        size(dim),
+        iterations,
+        size(slices),
+        target,
+        output,
+        Seed(seed),
+    )
+    .map_err(py_err)?;
+    let d = size(dim);
+    relax(py, n, d, progress, move |n, obs, c| s.run(n, obs, c))
+}
+
+/// Squared sliced Wasserstein-2 distance to a uniform measure.
+#[pyfunction]
+#[pyo3(signature = (points, target, directions, seed))]
+pub fn sliced_wasserstein<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    target: &str,
+    directions: i64,
+    seed: u64,
+) -> PyResult<f64> {
+    let target = SwTarget::parse(target).map_err(py_err)?;
+    let (data, dim) = borrow(&points).map_err(py_err)?;
+    let directions = usize::try_from(directions).unwrap_or(0);
+    run(py, move || {
+        sliced_wasserstein2(data, dim, target, directions, Seed(seed))
+    })
+}
