@@ -230,3 +230,168 @@ fn sot_timing() {
         p.data.len()
     );
 }
+
+fn permutations(n: usize) -> Vec<Vec<u32>> {
+    if n == 0 {
+        return vec![vec![]];
+    }
+    let mut out = Vec::new();
+    for p in permutations(n - 1) {
+        for pos in 0..=p.len() {
+            let mut q = p.clone();
+            q.insert(pos, (n - 1) as u32);
+            out.push(q);
+        }
+    }
+    out
+}
+
+#[test]
+fn bsp_matching_is_a_low_cost_bijection() {
+    use pointillist::ot::bsp::{bsp_matching, matching_cost, merge, BspOptions};
+    // Tiny clouds: compare with the brute-force optimum.
+    for seed in 0..20u64 {
+        let x = WhiteNoise::new(3, Seed(seed))
+            .unwrap()
+            .sample(7)
+            .unwrap()
+            .data;
+        let y = WhiteNoise::new(3, Seed(seed + 100))
+            .unwrap()
+            .sample(7)
+            .unwrap()
+            .data;
+        let m = bsp_matching(
+            &x,
+            &y,
+            3,
+            &BspOptions {
+                trees: 16,
+                gaussian: None,
+                seed: Seed(seed),
+            },
+            Cancel::NEVER,
+        )
+        .unwrap();
+        let best = permutations(7)
+            .iter()
+            .map(|p| matching_cost(&x, &y, 3, p))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            m.cost <= 1.5 * best + 1e-12,
+            "seed {seed}: {} vs optimum {best}",
+            m.cost
+        );
+    }
+    // Larger: a permutation, cost consistent, merge never worse, thread-independent.
+    let n = 5000;
+    let x = WhiteNoise::new(3, Seed(1)).unwrap().sample(n).unwrap().data;
+    let y: Vec<f64> = WhiteNoise::new(3, Seed(2))
+        .unwrap()
+        .sample(n)
+        .unwrap()
+        .data
+        .iter()
+        .map(|v| 2.0 * v - 0.5)
+        .collect();
+    let opts = BspOptions {
+        trees: 8,
+        gaussian: None,
+        seed: Seed(3),
+    };
+    let m = bsp_matching(&x, &y, 3, &opts, Cancel::NEVER).unwrap();
+    let mut seen = vec![false; n];
+    for &j in &m.perm {
+        assert!(!seen[j as usize]);
+        seen[j as usize] = true;
+    }
+    assert!((m.cost - matching_cost(&x, &y, 3, &m.perm)).abs() < 1e-9 * m.cost);
+    let one = bsp_matching(&x, &y, 3, &BspOptions { trees: 1, ..opts }, Cancel::NEVER).unwrap();
+    assert!(m.cost <= one.cost, "{} vs one tree {}", m.cost, one.cost);
+    let other = bsp_matching(
+        &x,
+        &y,
+        3,
+        &BspOptions {
+            trees: 1,
+            seed: Seed(77),
+            ..opts
+        },
+        Cancel::NEVER,
+    )
+    .unwrap();
+    let merged = merge(&x, &y, 3, &one.perm, &other.perm);
+    let mc = matching_cost(&x, &y, 3, &merged);
+    assert!(
+        mc <= one.cost.min(other.cost) + 1e-9,
+        "merge {mc} vs {} and {}",
+        one.cost,
+        other.cost
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    assert_eq!(
+        m,
+        pool.install(|| bsp_matching(&x, &y, 3, &opts, Cancel::NEVER).unwrap())
+    );
+    // Errors.
+    assert!(bsp_matching(&x, &y[..30], 3, &opts, Cancel::NEVER).is_err());
+    assert!(bsp_matching(&[f64::NAN, 0.0, 0.0], &[0.0; 3], 3, &opts, Cancel::NEVER).is_err());
+    assert!(bsp_matching(&x, &y, 3, &BspOptions { trees: 0, ..opts }, Cancel::NEVER).is_err());
+}
+
+#[test]
+#[ignore = "timing"]
+fn bsp_timing() {
+    use pointillist::ot::bsp::{bsp_matching, BspOptions};
+    let n = 1_000_000;
+    let x = WhiteNoise::new(3, Seed(1)).unwrap().sample(n).unwrap().data;
+    let y = WhiteNoise::new(3, Seed(2)).unwrap().sample(n).unwrap().data;
+    let t = std::time::Instant::now();
+    let m = bsp_matching(
+        &x,
+        &y,
+        3,
+        &BspOptions {
+            trees: 16,
+            gaussian: None,
+            seed: Seed(3),
+        },
+        Cancel::NEVER,
+    )
+    .unwrap();
+    println!(
+        "BSP-OT 3D 1e6 x 16 trees: {:?}, mean cost {}",
+        t.elapsed(),
+        m.cost / n as f64
+    );
+}
+
+#[test]
+#[ignore = "timing"]
+fn bsp_timing_small() {
+    use pointillist::ot::bsp::{bsp_matching, BspOptions};
+    let n = 1_000_000;
+    let x = WhiteNoise::new(3, Seed(1)).unwrap().sample(n).unwrap().data;
+    let y = WhiteNoise::new(3, Seed(2)).unwrap().sample(n).unwrap().data;
+    let t = std::time::Instant::now();
+    let m = bsp_matching(
+        &x,
+        &y,
+        3,
+        &BspOptions {
+            trees: 2,
+            gaussian: None,
+            seed: Seed(3),
+        },
+        Cancel::NEVER,
+    )
+    .unwrap();
+    println!(
+        "BSP-OT 3D 1e6 x 2 trees: {:?}, mean cost {}",
+        t.elapsed(),
+        m.cost / n as f64
+    );
+}

@@ -2,7 +2,9 @@
 //! sliced Wasserstein metrics that measure it.
 
 pub mod ball;
+pub mod bsp;
 pub mod sliced;
 pub mod sw;
 
+pub use bsp::{bsp_matching, BspOptions, Matching};
 pub use sliced::{SlicedOt, SotOutput, SotTarget};
