@@ -53,3 +53,59 @@ def test_ot_errors() -> None:
         sliced_wasserstein(np.zeros((4, 2)), "torus")
     with pytest.raises(ParameterError, match="dim"):
         sliced_wasserstein(np.zeros((4, 11)))
+
+
+def test_bsp_matching_against_exact_ot() -> None:
+    pot = pytest.importorskip("ot")
+    rng = np.random.default_rng(5)
+    n = 2000
+    x, y = rng.random((n, 3)), rng.random((n, 3))
+    exact = pot.emd2(np.full(n, 1 / n), np.full(n, 1 / n), pot.dist(x, y)) * n
+    for seed in range(5):
+        perm, cost = pt.ot.bsp_matching(x, y, trees=16, seed=seed)
+        assert sorted(perm.tolist()) == list(range(n))
+        assert abs(cost - ((x - y[perm]) ** 2).sum()) < 1e-9 * cost
+        assert cost <= 1.5 * exact, (seed, cost / exact)
+
+
+def test_bsp_matching_no_worse_than_pot_bsp() -> None:
+    pot = pytest.importorskip("ot")
+    if not hasattr(pot, "bsp"):
+        pytest.skip("this POT has no ot.bsp")
+    rng = np.random.default_rng(7)
+    n = 20000
+    x = rng.random((n, 3)) - 0.5
+    y = rng.normal(size=(n, 3)) * np.array([1.0, 0.3, 0.05])
+    _, ours = pt.ot.bsp_matching(x, y, trees=16, seed=2)
+    theirs, _, _ = pot.bsp.compute_bspot_bijection(x, y, n_plans=16)
+    assert ours / n <= theirs * (1 + 1e-9), (ours / n, theirs)
+
+
+def test_color_transfer_takes_the_target_histogram() -> None:
+    rng = np.random.default_rng(3)
+    src = rng.random((32, 24, 3)) * 0.4
+    tgt = np.clip(rng.normal(0.7, 0.1, size=(32, 24, 3)), 0, 1)
+    out = pt.ot.color_transfer(src, tgt, seed=1)
+    assert out.shape == src.shape
+    # Same pixel count: the output is a permutation of the target's pixels.
+    assert np.array_equal(np.sort(out.reshape(-1, 3), axis=0), np.sort(tgt.reshape(-1, 3), axis=0))
+    # Brightness order is kept (monotone in the luminance of the source).
+    lum_s, lum_o = src.sum(-1).ravel(), out.sum(-1).ravel()
+    assert np.corrcoef(lum_s, lum_o)[0, 1] > 0.5
+    # Different sizes: the target is resampled; uint8 input is scaled.
+    small = (rng.random((10, 10, 3)) * 255).astype(np.uint8)
+    assert pt.ot.color_transfer(src, small).shape == src.shape
+
+
+def test_bsp_errors() -> None:
+    x = np.zeros((10, 3))
+    with pytest.raises(ParameterError, match="equal size"):
+        pt.ot.bsp_matching(x, np.zeros((9, 3)))
+    with pytest.raises(ParameterError, match="coordinates"):
+        pt.ot.bsp_matching(x, np.zeros((10, 2)))
+    with pytest.raises(ParameterError, match="finite"):
+        pt.ot.bsp_matching(np.full((10, 3), np.nan), x)
+    with pytest.raises(ParameterError, match="tree"):
+        pt.ot.bsp_matching(x, x, trees=0)
+    with pytest.raises(ParameterError, match="images"):
+        pt.ot.color_transfer(np.zeros((4, 4, 3)), np.zeros((4, 4, 4)))

@@ -20,7 +20,7 @@ from pointillist._rng import RngLike
 from pointillist.errors import ParameterError
 from pointillist.sampler import Sampler, _as_int
 
-__all__ = ["SlicedOT", "sliced_wasserstein"]
+__all__ = ["SlicedOT", "sliced_wasserstein", "bsp_matching", "color_transfer"]
 
 
 class SlicedOT(Sampler):
@@ -121,3 +121,81 @@ def sliced_wasserstein(
     if x.ndim != 2:
         raise ParameterError(f"invalid points: expected an (n, dim) array, got shape {x.shape}")
     return float(_core.sliced_wasserstein(x, target, _as_int("directions", directions), _as_int("seed", seed)))
+
+
+def bsp_matching(
+    x: Any,
+    y: Any,
+    *,
+    trees: int = 16,
+    gaussian: "bool | Literal['auto']" = "auto",
+    seed: int = 0,
+) -> "tuple[np.ndarray, float]":
+    """A low-cost bijection between two equal-size point clouds by BSP-OT
+    (Genest, Bonneel, Nivoliers, Coeurjolly 2025): ``(perm, cost)`` with
+    ``x[i]`` matched to ``y[perm[i]]`` and ``cost = Σ |x_i − y_perm(i)|²``
+    (squared Euclidean; divide by n for POT's mean cost).
+
+    ``trees`` random BSP matchings (median splits; Gaussian slicing for
+    dim ≤ 64 when ``"auto"``) are merged cycle by cycle, then refined by
+    2-swaps. O(n log n) per tree; Ctrl-C stops it.
+
+    >>> import numpy as np
+    >>> x = np.random.default_rng(0).random((500, 3))
+    >>> perm, cost = bsp_matching(x, x[::-1].copy())
+    >>> bool((perm == np.arange(500)[::-1]).all()), cost
+    (True, 0.0)
+    """
+    xa = np.ascontiguousarray(x, dtype=np.float64)
+    ya = np.ascontiguousarray(y, dtype=np.float64)
+    if xa.ndim != 2 or ya.ndim != 2:
+        raise ParameterError(f"invalid points: expected two (n, dim) arrays, got shapes {xa.shape} and {ya.shape}")
+    g = None if gaussian == "auto" else bool(gaussian)
+    perm, cost = _core.bsp_matching(xa, ya, _as_int("trees", trees), g, _as_int("seed", seed))
+    return perm, float(cost)
+
+
+def color_transfer(
+    source: Any,
+    target: Any,
+    *,
+    trees: int = 16,
+    seed: int = 0,
+) -> np.ndarray:
+    """Optimal-transport colour transfer: every pixel of ``source`` takes the
+    colour of its BSP-OT match among ``target``'s pixels, so the result has
+    exactly the target's colour histogram (resampled to the source's pixel
+    count when the sizes differ) and keeps the source's structure.
+
+    ``source`` and ``target`` are (H, W, C) or (n, C) arrays of floats in
+    [0, 1] (or uint8); the result has the source's shape and dtype float64.
+
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(1)
+    >>> src, tgt = rng.random((16, 16, 3)) * 0.5, rng.random((8, 8, 3)) * 0.5 + 0.5
+    >>> out = color_transfer(src, tgt)
+    >>> out.shape, bool(out.min() >= 0.5)
+    ((16, 16, 3), True)
+    """
+    src = np.asarray(source)
+    tgt = np.asarray(target)
+    if src.dtype == np.uint8:
+        src = src / 255.0
+    if tgt.dtype == np.uint8:
+        tgt = tgt / 255.0
+    if src.ndim not in (2, 3) or tgt.ndim not in (2, 3) or src.shape[-1] != tgt.shape[-1]:
+        raise ParameterError(
+            f"invalid images: expected (H, W, C) or (n, C) arrays with the same C, got {src.shape} and {tgt.shape}"
+        )
+    c = src.shape[-1]
+    x = np.ascontiguousarray(src.reshape(-1, c), dtype=np.float64)
+    y = np.ascontiguousarray(tgt.reshape(-1, c), dtype=np.float64)
+    n = len(x)
+    if len(y) != n:
+        # Resample the target's pixels to n: every pixel ⌊n/m⌋ times, the rest at random.
+        rng = np.random.default_rng(seed)
+        reps, extra = divmod(n, len(y))
+        idx = np.concatenate([np.tile(np.arange(len(y)), reps), rng.choice(len(y), extra, replace=False)])
+        y = np.ascontiguousarray(y[idx])
+    perm, _ = bsp_matching(x, y, trees=trees, seed=seed)
+    return y[perm].reshape(src.shape)

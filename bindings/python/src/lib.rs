@@ -89,6 +89,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pointset::fpo, m)?)?;
     m.add_function(wrap_pyfunction!(ot::sot, m)?)?;
     m.add_function(wrap_pyfunction!(ot::sliced_wasserstein, m)?)?;
+    m.add_function(wrap_pyfunction!(ot::bsp_matching, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::ldbn_tables, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::lloyd, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::gaussian_blue_noise, m)?)?;

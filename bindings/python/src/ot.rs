@@ -78,3 +78,36 @@ pub fn sliced_wasserstein<'py>(
         sliced_wasserstein2(data, dim, target, directions, Seed(seed))
     })
 }
+
+/// BSP-OT bijection between two equal-size clouds: `(perm, cost)` with
+/// X[i] → Y[perm[i]] and cost Σ |X_i − Y_perm(i)|².
+#[pyfunction]
+#[pyo3(signature = (x, y, trees, gaussian, seed))]
+pub fn bsp_matching<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    y: PyReadonlyArray2<'py, f64>,
+    trees: i64,
+    gaussian: Option<bool>,
+    seed: u64,
+) -> PyResult<(Bound<'py, numpy::PyArray1<i64>>, f64)> {
+    use numpy::IntoPyArray;
+    let (xd, dx) = borrow(&x).map_err(py_err)?;
+    let (yd, dy) = borrow(&y).map_err(py_err)?;
+    if dx != dy {
+        return Err(py_err(Error::param(
+            "y",
+            format!("the clouds have {dx} and {dy} coordinates per point; they must match"),
+        )));
+    }
+    let opts = pointillist::ot::BspOptions {
+        trees: usize::try_from(trees).unwrap_or(0),
+        gaussian,
+        seed: Seed(seed),
+    };
+    let m = crate::detach::run_cancellable(py, move |c| {
+        pointillist::ot::bsp_matching(xd, yd, dx, &opts, c)
+    })?;
+    let perm: Vec<i64> = m.perm.iter().map(|&j| i64::from(j)).collect();
+    Ok((perm.into_pyarray(py), m.cost))
+}

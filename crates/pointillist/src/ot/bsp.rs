@@ -14,7 +14,8 @@
 //! into alternating cycles, on each of which either one is a perfect
 //! matching, and the cheaper one is kept (cost never above either input);
 //! then pairs of X points adjacent in a tree's leaf order swap their
-//! targets when that lowers the cost (2-swaps). Cost: squared Euclidean.
+//! targets when that lowers the cost (2-swaps), after each merge and in
+//! final sweeps over all trees' orders (4 rounds up to 2^17 points, 1 above). Cost: squared Euclidean.
 //!
 //! Trees are built in parallel from per-tree seeds and merged in order, so
 //! the result does not depend on the thread count.
@@ -23,6 +24,16 @@ use crate::cancel::Cancel;
 use crate::error::Error;
 use crate::seed::{next_below, next_f64, Seed, Stream};
 use rayon::prelude::*;
+
+/// Final 2-swap sweeps over all trees' orders: up to 4 rounds below 2^17
+/// points, 1 above (where each round costs as much as a tree).
+fn final_rounds(n: usize) -> usize {
+    if n <= 1 << 17 {
+        4
+    } else {
+        1
+    }
+}
 
 /// A bijection X[i] → Y[perm[i]] and its cost Σ |X_i − Y_perm(i)|².
 #[derive(Debug, Clone, PartialEq)]
@@ -582,6 +593,7 @@ pub fn bsp_matching(
     }
     let gaussian = opts.gaussian.unwrap_or(dim <= 64);
     let mut best: Option<(Vec<u32>, Vec<f64>)> = None;
+    let mut orders: Vec<Vec<u32>> = Vec::with_capacity(opts.trees);
     // Trees in parallel batches, merged in tree order.
     let batch = rayon::current_num_threads().max(1);
     for b0 in (0..opts.trees).step_by(batch) {
@@ -600,6 +612,8 @@ pub fn bsp_matching(
             })
             .collect();
         for (perm, order) in trees {
+            orders.push(order);
+            let order = &orders[orders.len() - 1];
             let (mut cur, mut cost) = match best.take() {
                 None => {
                     let cost = (0..n)
@@ -615,8 +629,22 @@ pub fn bsp_matching(
                     (cur, cost)
                 }
             };
-            two_swaps(x, y, dim, &mut cur, &mut cost, &order);
+            two_swaps(x, y, dim, &mut cur, &mut cost, order);
             best = Some((cur, cost));
+        }
+    }
+    // Final 2-swap sweeps along every tree's leaf order, until none helps
+    // (see `final_rounds`).
+    if let Some((cur, cost)) = best.as_mut() {
+        for _ in 0..final_rounds(n) {
+            cancel.check()?;
+            let swaps: usize = orders
+                .iter()
+                .map(|o| two_swaps(x, y, dim, cur, cost, o))
+                .sum();
+            if swaps == 0 {
+                break;
+            }
         }
     }
     let perm = best.map(|b| b.0).unwrap_or_default();
