@@ -395,3 +395,123 @@ fn bsp_timing_small() {
         m.cost / n as f64
     );
 }
+
+#[test]
+fn nesots_sphere_is_uniform_and_on_the_sphere() {
+    use pointillist::ot::sphere::{Aggregate, SphereSot, SphereTarget};
+    let n = 1024;
+    let sw =
+        |p: &PointSet| sliced_wasserstein2(&p.data, 3, SwTarget::Sphere, 256, Seed(9)).unwrap();
+    let s = SphereSot::new(
+        3,
+        300,
+        32,
+        SphereTarget::Uniform,
+        Aggregate::Median,
+        Seed(1),
+    )
+    .unwrap();
+    let mut costs = Vec::new();
+    let (p, rep) = s
+        .run(
+            n,
+            &mut |_, c| {
+                costs.push(c);
+                true
+            },
+            Cancel::NEVER,
+        )
+        .unwrap();
+    assert_eq!(rep.iterations, 300);
+    for q in p.data.chunks_exact(3) {
+        let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+        assert!((norm - 1.0).abs() < 1e-12, "norm {norm}");
+    }
+    let white =
+        SphereSot::new(3, 0, 32, SphereTarget::Uniform, Aggregate::Median, Seed(1)).unwrap();
+    let (w, _) = white.run(n, &mut |_, _| true, Cancel::NEVER).unwrap();
+    let (a, b) = (sw(&w), sw(&p));
+    assert!(b < a / 10.0, "sphere SW²: white {a}, NESOTS {b}");
+    assert!(
+        costs[costs.len() - 1] < costs[0] / 10.0,
+        "sliced cost {} -> {}",
+        costs[0],
+        costs[costs.len() - 1]
+    );
+    // Mean aggregation and thread independence.
+    let m = SphereSot::new(3, 30, 8, SphereTarget::Uniform, Aggregate::Mean, Seed(2)).unwrap();
+    let (x1, _) = m.run(300, &mut |_, _| true, Cancel::NEVER).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let (x2, _) = pool.install(|| m.run(300, &mut |_, _| true, Cancel::NEVER).unwrap());
+    assert_eq!(x1, x2);
+    // A target given by samples: the northern hemisphere cap z > 0.
+    let mut rng_pts = WhiteNoise::new(3, Seed(4))
+        .unwrap()
+        .sample(20000)
+        .unwrap()
+        .data;
+    let mut cap = Vec::new();
+    for q in rng_pts.chunks_exact_mut(3) {
+        let v: Vec<f64> = q.iter().map(|x| 2.0 * x - 1.0).collect();
+        let r = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if r > 0.1 && r < 1.0 && v[2] > 0.0 {
+            cap.extend(v.iter().map(|x| x / r));
+        }
+    }
+    let t = SphereSot::new(
+        3,
+        100,
+        16,
+        SphereTarget::Samples(cap.clone()),
+        Aggregate::Median,
+        Seed(5),
+    )
+    .unwrap();
+    let (y, _) = t.run(500, &mut |_, _| true, Cancel::NEVER).unwrap();
+    let below = y.data.chunks_exact(3).filter(|q| q[2] < -0.05).count();
+    assert!(below < 10, "{below} of 500 points left the target cap");
+    assert!(SphereSot::new(1, 1, 1, SphereTarget::Uniform, Aggregate::Mean, Seed(1)).is_err());
+    assert!(SphereSot::new(
+        3,
+        1,
+        1,
+        SphereTarget::Samples(vec![2.0, 0.0, 0.0]),
+        Aggregate::Mean,
+        Seed(1)
+    )
+    .is_err());
+    assert!(SphereSot::new(
+        3,
+        1,
+        1,
+        SphereTarget::Samples(vec![1.0, 0.0]),
+        Aggregate::Mean,
+        Seed(1)
+    )
+    .is_err());
+}
+
+#[test]
+#[ignore = "timing"]
+fn nesots_timing() {
+    use pointillist::ot::sphere::{Aggregate, SphereSot, SphereTarget};
+    let s = SphereSot::new(
+        3,
+        1000,
+        32,
+        SphereTarget::Uniform,
+        Aggregate::Median,
+        Seed(1),
+    )
+    .unwrap();
+    let t = std::time::Instant::now();
+    let (p, _) = s.run(4096, &mut |_, _| true, Cancel::NEVER).unwrap();
+    println!(
+        "NESOTS S2 4096 x 1000 x 32: {:?} ({})",
+        t.elapsed(),
+        p.data.len()
+    );
+}

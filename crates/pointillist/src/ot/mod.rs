@@ -4,7 +4,9 @@
 pub mod ball;
 pub mod bsp;
 pub mod sliced;
+pub mod sphere;
 pub mod sw;
 
 pub use bsp::{bsp_matching, BspOptions, Matching};
 pub use sliced::{SlicedOt, SotOutput, SotTarget};
+pub use sphere::{Aggregate, SphereSot, SphereTarget};

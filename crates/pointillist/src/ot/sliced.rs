@@ -157,7 +157,7 @@ fn transport(keys: &[u64], mask: u64, proj: &[f64], targets: &[f64], shift: &mut
 /// projections closer than 2^(bits − 53) relative may be ordered by index,
 /// which changes a 1D transport cost by less than that gap times 1/n.
 #[inline]
-fn pack(x: f64, i: usize, mask: u64) -> u64 {
+pub(crate) fn pack_key(x: f64, i: usize, mask: u64) -> u64 {
     (ordered_bits(x) & !mask) | i as u64
 }
 
@@ -386,7 +386,7 @@ impl SlicedOt {
                                 keys.extend(
                                     order
                                         .iter()
-                                        .map(|&i| pack(proj[i as usize], i as usize, mask)),
+                                        .map(|&i| pack_key(proj[i as usize], i as usize, mask)),
                                 );
                                 if !insertion_sort_bounded(keys, 16 * n) {
                                     sort_projections(keys, buf);
@@ -410,7 +410,7 @@ impl SlicedOt {
                                 project(pts_ref, th, proj);
                                 keys.clear();
                                 keys.extend(
-                                    proj.iter().enumerate().map(|(i, &x)| pack(x, i, mask)),
+                                    proj.iter().enumerate().map(|(i, &x)| pack_key(x, i, mask)),
                                 );
                                 sort_projections(keys, buf);
                                 transport(keys, mask, proj, targets_ref, shift)

@@ -1,0 +1,511 @@
+//! Non-Euclidean sliced OT sampling on the sphere S^{d−1} ⊂ R^d (NESOTS).
+//!
+//! Genest, Courty, Coeurjolly 2024, "Non-Euclidean Sliced Optimal Transport
+//! Sampling", Computer Graphics Forum 43(2) (Eurographics). Each iteration
+//! draws `slices` random great circles (orthonormal e₁, e₂). On a circle,
+//! every point x has the abscissa s = (π + atan2(x·e₂, x·e₁)) / 2π; the
+//! sorted abscissas are matched to the target's sorted ones with the
+//! optimal cyclic shift (circular 1D OT). The point moves by the rotation
+//! of the slice plane that carries its projection to its match: the
+//! per-slice tangent vector is θ · (−c₂ e₁ + c₁ e₂) (c_k = x·e_k, θ the
+//! signed angle), which is the Log of the advected point of the reference
+//! code to first order in θ. The per-slice vectors of a point are
+//! aggregated by their geometric median (≤ 3 Weiszfeld steps; the paper's
+//! choice, robust for non-uniform targets) or mean, and the point moves by
+//! Exp_x(ε_t · v) with the reference schedule ε_t = 0.9 · 0.999^t.
+//!
+//! Targets: `Uniform` — the projection of the uniform measure on a great
+//! circle is uniform in angle, so the targets are the grid (i + ½)/n
+//! shifted by the optimal offset, which for the quadratic cost is the mean
+//! residual (closed form); `Samples` — n target points drawn per slice
+//! (with replacement) from the given ones, the cyclic shift chosen by
+//! exact evaluation around the mean residual.
+//!
+//! Slices run in parallel and are combined per point in slice order, so
+//! results are bit-identical for any thread count.
+
+use crate::cancel::Cancel;
+use crate::error::Error;
+use crate::points::{Domain, PointSet};
+use crate::pointset::RelaxationReport;
+use crate::seed::{next_below, next_f64, Seed, Stream};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// The target measure on the sphere.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SphereTarget {
+    /// Uniform.
+    Uniform,
+    /// Given by samples (row-major, unit vectors).
+    Samples(Vec<f64>),
+}
+
+/// How a point's per-slice displacements are combined.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Aggregate {
+    /// Geometric median (Weiszfeld).
+    Median,
+    /// Mean.
+    Mean,
+}
+
+/// NESOTS on the sphere.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SphereSot {
+    dim: usize,
+    iterations: u32,
+    slices: usize,
+    target: SphereTarget,
+    aggregate: Aggregate,
+    seed: Seed,
+}
+
+/// A uniform point on S^{d−1} (normalised Gaussian).
+fn uniform_sphere_point(rng: &mut rand_pcg::Pcg64Mcg, out: &mut [f64]) {
+    loop {
+        let mut n2 = 0.0;
+        for v in out.iter_mut() {
+            *v = crate::warp::normal_quantile(next_f64(rng).max(1e-300));
+            n2 += *v * *v;
+        }
+        if n2 > 1e-24 {
+            let inv = 1.0 / n2.sqrt();
+            out.iter_mut().for_each(|v| *v *= inv);
+            return;
+        }
+    }
+}
+
+/// Geometric median of `k` vectors of dimension d (rows of `v`) by
+/// Weiszfeld's iteration from the mean (at most 3 steps — as good as 10 for
+/// the sampler's SW² — stopping early when a step moves less than 1e-7 of
+/// the vectors' scale).
+fn geometric_median(v: &[f64], d: usize, out: &mut [f64]) {
+    let k = v.len() / d;
+    out.iter_mut().for_each(|o| *o = 0.0);
+    for row in v.chunks_exact(d) {
+        out.iter_mut().zip(row).for_each(|(o, x)| *o += x);
+    }
+    out.iter_mut().for_each(|o| *o /= k as f64);
+    let scale: f64 = v.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    if scale == 0.0 {
+        return;
+    }
+    let floor = 1e-12 * scale;
+    if d == 3 {
+        let (mut m0, mut m1, mut m2) = (out[0], out[1], out[2]);
+        for _ in 0..3 {
+            let (mut a0, mut a1, mut a2, mut ws) = (0.0, 0.0, 0.0, 0.0);
+            for row in v.chunks_exact(3) {
+                let (d0, d1, d2) = (row[0] - m0, row[1] - m1, row[2] - m2);
+                let w = 1.0 / (d0 * d0 + d1 * d1 + d2 * d2).sqrt().max(floor);
+                ws += w;
+                a0 += w * row[0];
+                a1 += w * row[1];
+                a2 += w * row[2];
+            }
+            let (n0, n1, n2) = (a0 / ws, a1 / ws, a2 / ws);
+            let change =
+                ((n0 - m0) * (n0 - m0) + (n1 - m1) * (n1 - m1) + (n2 - m2) * (n2 - m2)).sqrt();
+            (m0, m1, m2) = (n0, n1, n2);
+            if change < 1e-7 * scale {
+                break;
+            }
+        }
+        out.copy_from_slice(&[m0, m1, m2]);
+        return;
+    }
+    let mut next = vec![0.0; d];
+    for _ in 0..3 {
+        next.iter_mut().for_each(|o| *o = 0.0);
+        let mut wsum = 0.0;
+        for row in v.chunks_exact(d) {
+            let dist = row
+                .iter()
+                .zip(out.iter())
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt();
+            let w = 1.0 / dist.max(floor);
+            wsum += w;
+            next.iter_mut().zip(row).for_each(|(o, x)| *o += w * x);
+        }
+        let mut change = 0.0;
+        for (o, nx) in out.iter_mut().zip(&next) {
+            let v = nx / wsum;
+            change += (v - *o) * (v - *o);
+            *o = v;
+        }
+        if change.sqrt() < 1e-7 * scale {
+            break;
+        }
+    }
+}
+
+/// atan2(y, x) in (−π, π] by range reduction to |z| ≤ tan(π/12) and the
+/// odd Taylor series to z¹⁵: absolute error below 2e-11, pure arithmetic
+/// (identical on every platform), about 4× faster than libm's.
+#[inline]
+pub(crate) fn fast_atan2(y: f64, x: f64) -> f64 {
+    const TAN_PI_12: f64 = 0.267_949_192_431_122_7;
+    const SQRT3: f64 = 1.732_050_807_568_877_2;
+    let (ax, ay) = (x.abs(), y.abs());
+    if ax == 0.0 && ay == 0.0 {
+        return if x.is_sign_negative() {
+            PI.copysign(y)
+        } else {
+            0.0f64.copysign(y)
+        };
+    }
+    let swap = ay > ax;
+    let z = if swap { ax / ay } else { ay / ax };
+    let (z, base) = if z > TAN_PI_12 {
+        ((z * SQRT3 - 1.0) / (z + SQRT3), PI / 6.0)
+    } else {
+        (z, 0.0)
+    };
+    let z2 = z * z;
+    let poly = z
+        * (1.0
+            + z2 * (-1.0 / 3.0
+                + z2 * (1.0 / 5.0
+                    + z2 * (-1.0 / 7.0
+                        + z2 * (1.0 / 9.0
+                            + z2 * (-1.0 / 11.0 + z2 * (1.0 / 13.0 + z2 * (-1.0 / 15.0))))))));
+    let mut a = base + poly;
+    if swap {
+        a = PI / 2.0 - a;
+    }
+    if x < 0.0 {
+        a = PI - a;
+    }
+    a.copysign(y)
+}
+
+/// Circular distance on [0, 1).
+#[inline]
+fn circ(a: f64) -> f64 {
+    let a = a - a.floor();
+    a.min(1.0 - a)
+}
+
+impl SphereSot {
+    /// NESOTS of points on S^{dim−1} ⊂ R^dim (dim ≥ 2; the reference
+    /// runs 1000 iterations of 32 slices).
+    ///
+    /// # Errors
+    /// dim < 2 or > 1024, slices 0, target samples of the wrong size,
+    /// non-finite, or not of unit norm.
+    pub fn new(
+        dim: usize,
+        iterations: u32,
+        slices: usize,
+        target: SphereTarget,
+        aggregate: Aggregate,
+        seed: Seed,
+    ) -> Result<Self, Error> {
+        if !(2..=1024).contains(&dim) {
+            return Err(Error::param(
+                "dim",
+                format!("the sphere S^(d-1) needs an ambient dim in 2..=1024, got {dim}"),
+            ));
+        }
+        if slices == 0 || slices > 65536 {
+            return Err(Error::param(
+                "slices",
+                format!("{slices} is outside 1..=65536"),
+            ));
+        }
+        if let SphereTarget::Samples(t) = &target {
+            if t.is_empty() || t.len() % dim != 0 {
+                return Err(Error::param(
+                    "target",
+                    format!(
+                        "target samples need an (m, {dim}) array, got {} values",
+                        t.len()
+                    ),
+                ));
+            }
+            for p in t.chunks_exact(dim) {
+                let n2: f64 = p.iter().map(|v| v * v).sum();
+                if !n2.is_finite() || (n2.sqrt() - 1.0).abs() > 1e-6 {
+                    return Err(Error::param(
+                        "target",
+                        format!(
+                            "target samples must be finite unit vectors (found norm {})",
+                            n2.sqrt()
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(SphereSot {
+            dim,
+            iterations,
+            slices,
+            target,
+            aggregate,
+            seed,
+        })
+    }
+
+    /// Runs NESOTS; `observer(iteration, sliced cost)` after each (false
+    /// stops), `cancel` polled every iteration.
+    ///
+    /// # Errors
+    /// n ≥ 2^31, or [`Error::Cancelled`].
+    pub fn run(
+        &self,
+        n: usize,
+        observer: &mut dyn FnMut(u32, f64) -> bool,
+        cancel: Cancel<'_>,
+    ) -> Result<(PointSet, RelaxationReport), Error> {
+        if n >= 1 << 31 {
+            return Err(Error::param("n", format!("{n} points exceed 2^31 - 1")));
+        }
+        let d = self.dim;
+        let m = self.slices;
+        let mut pts = vec![0.0; n * d];
+        {
+            let mut rng = self.seed.rng(Stream::Block, 0);
+            match &self.target {
+                SphereTarget::Uniform => {
+                    for p in pts.chunks_exact_mut(d) {
+                        uniform_sphere_point(&mut rng, p);
+                    }
+                }
+                SphereTarget::Samples(t) => {
+                    // Start from a subsample of the target, as the reference code.
+                    let k = (t.len() / d) as u64;
+                    for p in pts.chunks_exact_mut(d) {
+                        let j = next_below(&mut rng, k) as usize;
+                        p.copy_from_slice(&t[j * d..(j + 1) * d]);
+                    }
+                }
+            }
+        }
+        let mask: u64 = (n.max(2) as u64).next_power_of_two() - 1;
+        let mut report = RelaxationReport {
+            iterations: 0,
+            energy: f64::NAN,
+            max_shift: f64::NAN,
+            converged: true,
+        };
+        let mut eps = 0.9f64;
+        // Per-slice tangent vectors, slice-major and reused: vecs[k][i·d ..].
+        let mut vecs: Vec<Vec<f64>> = vec![vec![0.0; n * d]; m];
+        for it in 0..self.iterations {
+            cancel.check()?;
+            let pts_ref = &pts;
+            let target = &self.target;
+            let seed = self.seed;
+            let costs: Vec<f64> = vecs
+                .par_iter_mut()
+                .enumerate()
+                .map(|(k, out)| {
+                    let mut rng = seed.rng(Stream::Axis, (u64::from(it) << 20) | k as u64);
+                    // A random great circle.
+                    let mut e1 = vec![0.0; d];
+                    let mut e2 = vec![0.0; d];
+                    uniform_sphere_point(&mut rng, &mut e1);
+                    loop {
+                        uniform_sphere_point(&mut rng, &mut e2);
+                        let dot: f64 = e1.iter().zip(&e2).map(|(a, b)| a * b).sum();
+                        if dot.abs() < 0.999 {
+                            e2.iter_mut().zip(&e1).for_each(|(b, a)| *b -= dot * a);
+                            let nn = e2.iter().map(|v| v * v).sum::<f64>().sqrt();
+                            e2.iter_mut().for_each(|v| *v /= nn);
+                            break;
+                        }
+                    }
+                    let abscissa = |p: &[f64]| -> (f64, f64, f64) {
+                        let (c1, c2) = if d == 3 {
+                            (
+                                p[0] * e1[0] + p[1] * e1[1] + p[2] * e1[2],
+                                p[0] * e2[0] + p[1] * e2[1] + p[2] * e2[2],
+                            )
+                        } else {
+                            (
+                                p.iter().zip(&e1).map(|(a, b)| a * b).sum(),
+                                p.iter().zip(&e2).map(|(a, b)| a * b).sum(),
+                            )
+                        };
+                        ((PI + fast_atan2(c2, c1)) / (2.0 * PI), c1, c2)
+                    };
+                    let mut c = Vec::with_capacity(n);
+                    let mut keys: Vec<u64> = Vec::with_capacity(n);
+                    for (i, p) in pts_ref.chunks_exact(d).enumerate() {
+                        let (s, c1, c2) = abscissa(p);
+                        c.push((s, c1, c2));
+                        keys.push(crate::ot::sliced::pack_key(s, i, mask));
+                    }
+                    keys.sort_unstable();
+                    let sorted: Vec<f64> =
+                        keys.iter().map(|&key| c[(key & mask) as usize].0).collect();
+                    // Targets (sorted abscissas) and the cyclic shift.
+                    let theta: Vec<f64> = match target {
+                        SphereTarget::Uniform => {
+                            let alpha = sorted
+                                .iter()
+                                .enumerate()
+                                .map(|(r, &s)| s - (r as f64 + 0.5) / n as f64)
+                                .sum::<f64>()
+                                / n as f64;
+                            sorted
+                                .iter()
+                                .enumerate()
+                                .map(|(r, &s)| (r as f64 + 0.5) / n as f64 + alpha - s)
+                                .collect()
+                        }
+                        SphereTarget::Samples(t) => {
+                            let tm = (t.len() / d) as u64;
+                            let mut tk: Vec<f64> = (0..n)
+                                .map(|_| {
+                                    let j = next_below(&mut rng, tm) as usize;
+                                    abscissa(&t[j * d..(j + 1) * d]).0
+                                })
+                                .collect();
+                            tk.sort_unstable_by(f64::total_cmp);
+                            let cost = |shift: i64| -> f64 {
+                                (0..n)
+                                    .map(|r| {
+                                        let j = (r as i64 + shift).rem_euclid(n as i64) as usize;
+                                        let dd = circ(sorted[r] - tk[j]);
+                                        dd * dd
+                                    })
+                                    .sum()
+                            };
+                            let mean =
+                                sorted.iter().zip(&tk).map(|(s, t)| s - t).sum::<f64>() / n as f64;
+                            let k0 = -(mean * n as f64).round() as i64;
+                            let best = (k0 - 3..=k0 + 3)
+                                .chain(std::iter::once(0))
+                                .map(|sh| (cost(sh), sh))
+                                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+                                .map_or(0, |b| b.1);
+                            (0..n)
+                                .map(|r| {
+                                    let j = (r as i64 + best).rem_euclid(n as i64) as usize;
+                                    let mut dd = tk[j] - sorted[r];
+                                    dd -= dd.round();
+                                    dd
+                                })
+                                .collect()
+                        }
+                    };
+                    // Per-point tangent vectors θ·(−c₂ e₁ + c₁ e₂) with θ in radians.
+                    let mut cost = 0.0;
+                    for (r, &key) in keys.iter().enumerate() {
+                        let i = (key & mask) as usize;
+                        let mut dt = theta[r];
+                        // Wrap to [−½, ½) by branches (`round` is a libm call).
+                        if dt >= 0.5 {
+                            dt -= 1.0;
+                        } else if dt < -0.5 {
+                            dt += 1.0;
+                        }
+                        let ang = 2.0 * PI * dt;
+                        cost += ang * ang;
+                        let (_, c1, c2) = c[i];
+                        let o = &mut out[i * d..(i + 1) * d];
+                        for q in 0..d {
+                            o[q] = ang * (-c2 * e1[q] + c1 * e2[q]);
+                        }
+                    }
+                    cost
+                })
+                .collect();
+            let sliced_cost: f64 = costs.iter().sum();
+            let aggregate = self.aggregate;
+            let step = eps;
+            let vecs_ref = &vecs;
+            let max_move = pts
+                .par_chunks_exact_mut(d)
+                .enumerate()
+                .map_init(
+                    || (vec![0.0; d], vec![0.0; m * d]),
+                    |(g, v), (i, p)| {
+                        // Gather this point's per-slice vectors.
+                        for (k, sl) in vecs_ref.iter().enumerate() {
+                            v[k * d..(k + 1) * d].copy_from_slice(&sl[i * d..(i + 1) * d]);
+                        }
+                        let (g, v) = (&mut g[..], &v[..]);
+                        match aggregate {
+                            Aggregate::Median => geometric_median(v, d, g),
+                            Aggregate::Mean => {
+                                g.iter_mut().for_each(|x| *x = 0.0);
+                                for row in v.chunks_exact(d) {
+                                    g.iter_mut().zip(row).for_each(|(a, b)| *a += b / m as f64);
+                                }
+                            }
+                        }
+                        // Keep the step tangent, then Exp_x(step · g).
+                        let dot: f64 = g.iter().zip(p.iter()).map(|(a, b)| a * b).sum();
+                        g.iter_mut().zip(p.iter()).for_each(|(a, b)| *a -= dot * b);
+                        let len = g.iter().map(|a| a * a).sum::<f64>().sqrt() * step;
+                        if len > 0.0 {
+                            let (s, c) = len.sin_cos();
+                            for (x, a) in p.iter_mut().zip(g.iter()) {
+                                *x = c * *x + s * (a * step / len);
+                            }
+                            let nn = p.iter().map(|x| x * x).sum::<f64>().sqrt();
+                            p.iter_mut().for_each(|x| *x /= nn);
+                        }
+                        len
+                    },
+                )
+                .reduce(|| 0.0, f64::max);
+            eps *= 0.999;
+            let energy = sliced_cost / (n as f64 * m as f64);
+            report = RelaxationReport {
+                iterations: it + 1,
+                energy,
+                max_shift: max_move,
+                converged: true,
+            };
+            if !observer(it + 1, energy) {
+                break;
+            }
+        }
+        Ok((
+            PointSet {
+                data: pts,
+                dim: d,
+                domain: Domain::Sphere,
+            },
+            report,
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_atan2_matches_libm() {
+        let mut worst: f64 = 0.0;
+        for i in 0..20000 {
+            let a = -PI + 2.0 * PI * (i as f64 + 0.37) / 20000.0;
+            for r in [1e-300, 1e-8, 0.5, 1.0, 3e7] {
+                let (y, x) = (r * a.sin(), r * a.cos());
+                worst = worst.max((fast_atan2(y, x) - y.atan2(x)).abs());
+            }
+        }
+        assert!(worst < 2e-11, "worst error {worst}");
+        for (y, x) in [
+            (0.0, 1.0),
+            (0.0, -1.0),
+            (1.0, 0.0),
+            (-1.0, 0.0),
+            (-0.0, -1.0),
+            (0.0, 0.0),
+        ] {
+            assert!(
+                (fast_atan2(y, x) - f64::atan2(y, x)).abs() < 1e-15,
+                "({y}, {x})"
+            );
+        }
+    }
+}
