@@ -109,3 +109,39 @@ def test_bsp_errors() -> None:
         pt.ot.bsp_matching(x, x, trees=0)
     with pytest.raises(ParameterError, match="images"):
         pt.ot.color_transfer(np.zeros((4, 4, 3)), np.zeros((4, 4, 4)))
+
+
+def test_sphere_sot_is_blue_noise_on_the_sphere() -> None:
+    x, rep = pt.ot.sphere_sot(1024, iterations=300, rng=3)
+    assert x.shape == (1024, 3) and np.abs(np.linalg.norm(x, axis=1) - 1).max() < 1e-12
+    white, _ = pt.ot.sphere_sot(1024, iterations=0, rng=3)
+    fib = pt.ot.spherical_fibonacci(1024)
+    sw = lambda p: sliced_wasserstein(p, "sphere")  # noqa: E731
+    assert sw(x) < sw(white) / 10
+    # Against the baselines: spread like blue noise, far better than white noise.
+    a_x, a_w = pt.ot.nearest_angles(x), pt.ot.nearest_angles(white)
+    assert a_x.min() > 5 * a_w.min() and a_x.std() < 0.5 * a_w.std()
+    assert pt.ot.riesz_energy(x) < pt.ot.riesz_energy(white)
+    assert pt.ot.cap_discrepancy(x) < 0.5 * pt.ot.cap_discrepancy(white)
+    assert pt.ot.cap_discrepancy(fib) < pt.ot.cap_discrepancy(white)
+    # Higher dimension and a sampled target (the cap z > 0.5).
+    y, _ = pt.ot.sphere_sot(300, 5, iterations=50, slices=16, aggregate="mean", rng=1)
+    assert np.abs(np.linalg.norm(y, axis=1) - 1).max() < 1e-12
+    g = np.random.default_rng(0).normal(size=(20000, 3))
+    g /= np.linalg.norm(g, axis=1)[:, None]
+    cap = g[g[:, 2] > 0.5]
+    z, _ = pt.ot.sphere_sot(400, target=cap, iterations=100, slices=16, rng=2)
+    assert (z[:, 2] > 0.45).mean() > 0.97
+
+
+def test_sphere_errors() -> None:
+    with pytest.raises(ParameterError, match="dim"):
+        pt.ot.sphere_sot(10, 1, rng=1)
+    with pytest.raises(ParameterError, match="unit"):
+        pt.ot.sphere_sot(10, target=np.ones((5, 3)), rng=1)
+    with pytest.raises(ParameterError, match="coordinates"):
+        pt.ot.sphere_sot(10, target=np.ones((5, 2)), rng=1)
+    with pytest.raises(ParameterError, match="unit"):
+        pt.ot.riesz_energy(np.ones((4, 3)))
+    with pytest.raises(ParameterError, match="aggregate"):
+        pt.ot.sphere_sot(10, aggregate="max")

@@ -20,7 +20,17 @@ from pointillist._rng import RngLike
 from pointillist.errors import ParameterError
 from pointillist.sampler import Sampler, _as_int
 
-__all__ = ["SlicedOT", "sliced_wasserstein", "bsp_matching", "color_transfer"]
+__all__ = [
+    "SlicedOT",
+    "sliced_wasserstein",
+    "bsp_matching",
+    "color_transfer",
+    "sphere_sot",
+    "spherical_fibonacci",
+    "riesz_energy",
+    "nearest_angles",
+    "cap_discrepancy",
+]
 
 
 class SlicedOT(Sampler):
@@ -199,3 +209,80 @@ def color_transfer(
         y = np.ascontiguousarray(y[idx])
     perm, _ = bsp_matching(x, y, trees=trees, seed=seed)
     return y[perm].reshape(src.shape)
+
+
+def sphere_sot(
+    n: int,
+    dim: int = 3,
+    *,
+    iterations: int = 1000,
+    slices: int = 32,
+    target: Any = None,
+    aggregate: Literal["median", "mean"] = "median",
+    progress: bool = False,
+    rng: RngLike = None,
+) -> "tuple[np.ndarray, Dict[str, Any]]":
+    """Blue-noise points on the sphere S^{dim−1} ⊂ R^dim by non-Euclidean sliced
+    optimal transport (NESOTS, Genest, Courty, Coeurjolly 2024): ``(points, report)``.
+
+    Each iteration draws ``slices`` random great circles, solves the circular
+    1D transport of the points' angles to the target's with the optimal cyclic
+    shift, and moves every point by the geometric median (``aggregate="median"``,
+    the paper's default) or mean of its per-slice rotations, with the step
+    0.9 · 0.999^t of the reference code. ``target`` (an (m, dim) array of unit
+    vectors) samples a non-uniform density; None is uniform. Points are unit
+    vectors to 1e-12; Ctrl-C stops a run and ``progress=True`` shows a bar.
+
+    >>> x, rep = sphere_sot(500, iterations=100, rng=1)
+    >>> x.shape, bool(abs(np.linalg.norm(x, axis=1) - 1).max() < 1e-12)
+    ((500, 3), True)
+    """
+    from pointillist._rng import resolve
+    from pointillist.pointset import _relax
+
+    if aggregate not in ("median", "mean"):
+        raise ParameterError(f"invalid aggregate: {aggregate!r} is not one of median, mean")
+    its = _as_int("iterations", iterations)
+    if its < 0:
+        raise ParameterError(f"invalid iterations: {its} is negative; iterations must be >= 0")
+    t = None if target is None else np.ascontiguousarray(target, dtype=np.float64)
+    seed = resolve(rng)
+    x, (done, cost, move, _) = _relax(
+        "NESOTS", its, progress,
+        lambda tick: _core.sphere_sot(_as_int("dim", dim), its, _as_int("slices", slices), t,
+                                      aggregate == "median", seed, _as_int("n", n), tick),
+    )
+    return x, {"iterations": done, "cost": cost, "max_move": move, "seed": seed}
+
+
+def spherical_fibonacci(n: int) -> np.ndarray:
+    """The spherical Fibonacci points on S² (z = 1 − (2i + 1)/n, golden-angle longitudes).
+
+    >>> spherical_fibonacci(4).shape
+    (4, 3)
+    """
+    return _core.spherical_fibonacci(_as_int("n", n))
+
+
+def _unit(points: Any) -> np.ndarray:
+    x = np.ascontiguousarray(points, dtype=np.float64)
+    if x.ndim != 2:
+        raise ParameterError(f"invalid points: expected an (n, dim) array of unit vectors, got shape {x.shape}")
+    return x
+
+
+def riesz_energy(points: Any, s: float = 1.0) -> float:
+    """Riesz s-energy Σ_{i≠j} ‖x_i − x_j‖^{−s} of points on the sphere (s = 0: the
+    logarithmic energy Σ −log ‖x_i − x_j‖), over ordered pairs; O(n²)."""
+    return float(_core.riesz_energy(_unit(points), float(s)))
+
+
+def nearest_angles(points: Any) -> np.ndarray:
+    """The geodesic angle (radians) from every point on the sphere to its nearest neighbour; O(n²)."""
+    return _core.nearest_angles(_unit(points))
+
+
+def cap_discrepancy(points: Any, *, centers: int = 256, seed: int = 0) -> float:
+    """A lower estimate of the spherical cap discrepancy sup_C |#(X ∩ C)/n − σ(C)|:
+    exact over all cap radii for each of ``centers`` seeded centres."""
+    return float(_core.cap_discrepancy(_unit(points), _as_int("centers", centers), _as_int("seed", seed)))

@@ -90,6 +90,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ot::sot, m)?)?;
     m.add_function(wrap_pyfunction!(ot::sliced_wasserstein, m)?)?;
     m.add_function(wrap_pyfunction!(ot::bsp_matching, m)?)?;
+    m.add_function(wrap_pyfunction!(ot::sphere_sot, m)?)?;
+    m.add_function(wrap_pyfunction!(ot::riesz_energy, m)?)?;
+    m.add_function(wrap_pyfunction!(ot::nearest_angles, m)?)?;
+    m.add_function(wrap_pyfunction!(ot::cap_discrepancy, m)?)?;
+    m.add_function(wrap_pyfunction!(ot::spherical_fibonacci, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::ldbn_tables, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::lloyd, m)?)?;
     m.add_function(wrap_pyfunction!(pointset::gaussian_blue_noise, m)?)?;

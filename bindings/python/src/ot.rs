@@ -111,3 +111,106 @@ pub fn bsp_matching<'py>(
     let perm: Vec<i64> = m.perm.iter().map(|&j| i64::from(j)).collect();
     Ok((perm.into_pyarray(py), m.cost))
 }
+
+/// NESOTS on S^{dim−1}: `(points, (iterations, cost, max_move, true))`.
+#[pyfunction]
+#[pyo3(signature = (dim, iterations, slices, target, median, seed, n, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sphere_sot<'py>(
+    py: Python<'py>,
+    dim: i64,
+    iterations: u32,
+    slices: i64,
+    target: Option<PyReadonlyArray2<'py, f64>>,
+    median: bool,
+    seed: u64,
+    n: i128,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Relaxed<'py>> {
+    use pointillist::ot::{Aggregate, SphereSot, SphereTarget};
+    let d = usize::try_from(dim).unwrap_or(0);
+    let target = match &target {
+        None => SphereTarget::Uniform,
+        Some(t) => {
+            let (data, td) = borrow(t).map_err(py_err)?;
+            if td != d {
+                return Err(py_err(Error::param(
+                    "target",
+                    format!("target samples have {td} coordinates, the sphere lives in R^{d}"),
+                )));
+            }
+            SphereTarget::Samples(data.to_vec())
+        }
+    };
+    let agg = if median {
+        Aggregate::Median
+    } else {
+        Aggregate::Mean
+    };
+    let s = SphereSot::new(
+        d,
+        iterations,
+        usize::try_from(slices).unwrap_or(0),
+        target,
+        agg,
+        Seed(seed),
+    )
+    .map_err(py_err)?;
+    relax(py, n, d, progress, move |n, obs, c| s.run(n, obs, c))
+}
+
+/// Riesz s-energy of unit vectors (s = 0: logarithmic).
+#[pyfunction]
+pub fn riesz_energy<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    s: f64,
+) -> PyResult<f64> {
+    let (data, dim) = borrow(&points).map_err(py_err)?;
+    run(py, move || {
+        pointillist::ot::sphere_metrics::riesz_energy(data, dim, s)
+    })
+}
+
+/// Nearest-neighbour geodesic angles of unit vectors.
+#[pyfunction]
+pub fn nearest_angles<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+    use numpy::IntoPyArray;
+    let (data, dim) = borrow(&points).map_err(py_err)?;
+    let v = run(py, move || {
+        pointillist::ot::sphere_metrics::nearest_angles(data, dim)
+    })?;
+    Ok(v.into_pyarray(py))
+}
+
+/// Spherical cap discrepancy estimate (exact over radii, max over seeded centres).
+#[pyfunction]
+pub fn cap_discrepancy<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    centers: i64,
+    seed: u64,
+) -> PyResult<f64> {
+    let (data, dim) = borrow(&points).map_err(py_err)?;
+    let c = usize::try_from(centers).unwrap_or(0);
+    run(py, move || {
+        pointillist::ot::sphere_metrics::cap_discrepancy(data, dim, c, Seed(seed))
+    })
+}
+
+/// Spherical Fibonacci points on S².
+#[pyfunction]
+pub fn spherical_fibonacci<'py>(
+    py: Python<'py>,
+    n: i128,
+) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    let n = crate::sequence::count_arg(n).map_err(py_err)?;
+    crate::arrays::to_numpy(
+        py,
+        pointillist::ot::sphere_metrics::spherical_fibonacci(n),
+        3,
+    )
+}

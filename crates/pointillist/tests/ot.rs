@@ -515,3 +515,49 @@ fn nesots_timing() {
         p.data.len()
     );
 }
+
+#[test]
+fn sphere_metrics_known_answers() {
+    use pointillist::ot::sphere_metrics::{
+        cap_discrepancy, nearest_angles, riesz_energy, spherical_fibonacci,
+    };
+    // Two antipodal points: ‖x − y‖ = 2, so E₁ = 2 · ½ and E_log = −2 ln 2.
+    let pair = [0.0, 0.0, 1.0, 0.0, 0.0, -1.0];
+    assert!((riesz_energy(&pair, 3, 1.0).unwrap() - 1.0).abs() < 1e-15);
+    assert!((riesz_energy(&pair, 3, 0.0).unwrap() + 2.0 * 2f64.ln()).abs() < 1e-15);
+    // The octahedron: every nearest neighbour at π/2.
+    let oct = [
+        1.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -1.0,
+    ];
+    assert!(nearest_angles(&oct, 3)
+        .unwrap()
+        .iter()
+        .all(|a| (a - std::f64::consts::FRAC_PI_2).abs() < 1e-12));
+    // Cap discrepancy of the octahedron about its own axis is at least the cap
+    // {z ≥ 1}: 1/6 of the points for zero area.
+    assert!(cap_discrepancy(&oct, 3, 64, Seed(1)).unwrap() > 1.0 / 6.0 - 1e-12);
+    // Spherical Fibonacci: unit vectors, well spread, low energy and discrepancy.
+    let n = 2000;
+    let fib = spherical_fibonacci(n);
+    let white: Vec<f64> = {
+        use pointillist::ot::sphere::{Aggregate, SphereSot, SphereTarget};
+        let s = SphereSot::new(3, 0, 1, SphereTarget::Uniform, Aggregate::Mean, Seed(3)).unwrap();
+        s.run(n, &mut |_, _| true, Cancel::NEVER).unwrap().0.data
+    };
+    let ef = riesz_energy(&fib, 3, 1.0).unwrap();
+    let ew = riesz_energy(&white, 3, 1.0).unwrap();
+    // For uniform i.i.d. points E[E₁] = n(n − 1); good sets are below it.
+    assert!(ef < (n * (n - 1)) as f64 && ef < ew, "fib {ef}, white {ew}");
+    let (df, dw) = (
+        cap_discrepancy(&fib, 3, 256, Seed(2)).unwrap(),
+        cap_discrepancy(&white, 3, 256, Seed(2)).unwrap(),
+    );
+    assert!(df < 0.5 * dw, "cap discrepancy: fib {df}, white {dw}");
+    let af = nearest_angles(&fib, 3).unwrap();
+    let aw = nearest_angles(&white, 3).unwrap();
+    let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(min(&af) > 5.0 * min(&aw));
+    assert!(riesz_energy(&[1.0, 1.0, 0.0], 3, 1.0).is_err());
+    assert!(riesz_energy(&pair, 3, -1.0).is_err());
+    assert!(cap_discrepancy(&pair, 3, 0, Seed(1)).is_err());
+}

@@ -5,6 +5,7 @@ pub mod ball;
 pub mod bsp;
 pub mod sliced;
 pub mod sphere;
+pub mod sphere_metrics;
 pub mod sw;
 
 pub use bsp::{bsp_matching, BspOptions, Matching};
