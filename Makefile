@@ -16,6 +16,7 @@ bench:
 	python benchmarks/bench_vs_scipy.py
 	python benchmarks/bench_metrics.py --curves
 	python benchmarks/bench_samplers.py
+	python benchmarks/bench_ot.py
 
 lint:
 	cargo fmt --check

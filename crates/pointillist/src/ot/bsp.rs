@@ -14,8 +14,8 @@
 //! into alternating cycles, on each of which either one is a perfect
 //! matching, and the cheaper one is kept (cost never above either input);
 //! then pairs of X points adjacent in a tree's leaf order swap their
-//! targets when that lowers the cost (2-swaps), after each merge and in
-//! final sweeps over all trees' orders (4 rounds up to 2^17 points, 1 above). Cost: squared Euclidean.
+//! targets when that lowers the cost (2-swaps), in sweeps over all trees'
+//! orders once every tree is merged (4 rounds up to 2^17 points, 2 above). Cost: squared Euclidean.
 //!
 //! Trees are built in parallel from per-tree seeds and merged in order, so
 //! the result does not depend on the thread count.
@@ -25,13 +25,14 @@ use crate::error::Error;
 use crate::seed::{next_below, next_f64, Seed, Stream};
 use rayon::prelude::*;
 
-/// Final 2-swap sweeps over all trees' orders: up to 4 rounds below 2^17
-/// points, 1 above (where each round costs as much as a tree).
+/// 2-swap sweeps over all trees' orders after the merges: up to 4 rounds
+/// below 2^17 points, 2 above (where a round costs about a tree). Sweeping
+/// after every merge instead costs more and gained nothing in our tests.
 fn final_rounds(n: usize) -> usize {
     if n <= 1 << 17 {
         4
     } else {
-        1
+        2
     }
 }
 
@@ -216,13 +217,27 @@ impl Cloud {
         }
         order.select_nth_unstable(k - lo);
         let buf = &mut self.scratch_pts;
-        buf.clear();
+        buf.resize(m * d, 0.0);
         let ids = &mut self.scratch_ids;
-        ids.clear();
-        for &key in order.iter() {
-            let i = (key & mask) as usize;
-            buf.extend_from_slice(&pts[i * d..(i + 1) * d]);
-            ids.push(self.ids[lo + i]);
+        ids.resize(m, 0);
+        let src_ids = &self.ids[lo..hi];
+        // Element-wise copies: a slice copy of d values would call memmove.
+        if d == 3 {
+            for (j, &key) in order.iter().enumerate() {
+                let i = (key & mask) as usize;
+                buf[3 * j] = pts[3 * i];
+                buf[3 * j + 1] = pts[3 * i + 1];
+                buf[3 * j + 2] = pts[3 * i + 2];
+                ids[j] = src_ids[i];
+            }
+        } else {
+            for (j, &key) in order.iter().enumerate() {
+                let i = (key & mask) as usize;
+                for c in 0..d {
+                    buf[j * d + c] = pts[i * d + c];
+                }
+                ids[j] = src_ids[i];
+            }
         }
         self.pts[lo * d..hi * d].copy_from_slice(buf);
         self.ids[lo..hi].copy_from_slice(ids);
@@ -613,8 +628,7 @@ pub fn bsp_matching(
             .collect();
         for (perm, order) in trees {
             orders.push(order);
-            let order = &orders[orders.len() - 1];
-            let (mut cur, mut cost) = match best.take() {
+            let (cur, cost) = match best.take() {
                 None => {
                     let cost = (0..n)
                         .map(|i| {
@@ -629,7 +643,6 @@ pub fn bsp_matching(
                     (cur, cost)
                 }
             };
-            two_swaps(x, y, dim, &mut cur, &mut cost, order);
             best = Some((cur, cost));
         }
     }

@@ -1,0 +1,83 @@
+"""Optimal-transport sampling: single-core CPU time and 2-core wall, with POT side by side.
+
+Run: python benchmarks/bench_ot.py [--quick]
+Targets (issue 5; references measured on one core of this machine kind):
+- SOT 2D, n = 1024, 4096 iterations × 64 slices: ≤ 4 s on one core (reference 17.7 s);
+- NESOTS-style S², n = 4096, 1000 iterations × 32 slices: ≤ 10 s on one core (reference 233 s);
+- BSP-OT 3D bijection of 10^6 points, 16 trees: ≤ 15 s on one core (reference 29 s,
+  POT ot.bsp 30 s) at equal or lower cost.
+Each case runs in a child process per thread count (RAYON_NUM_THREADS / OMP_NUM_THREADS),
+so "one core" is a real single-threaded run; CPU time is the child's user + system time.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+
+CASES = {
+    "sot": "import pointillist as pt; pt.SlicedOT(2, iterations={it}, slices=64, rng=1).sample(1024)",
+    "nesots": "import pointillist as pt; pt.ot.sphere_sot(4096, iterations={it}, slices=32, rng=1)",
+    "bsp": (
+        "import numpy as np, pointillist as pt; r = np.random.default_rng(1); n = {n}\n"
+        "x, y = r.random((n, 3)), r.random((n, 3)); t = __import__('time').perf_counter()\n"
+        "perm, cost = pt.ot.bsp_matching(x, y, trees=16, seed=1)\n"
+        "print('COST', cost / n, __import__('time').perf_counter() - t)"
+    ),
+    "pot_bsp": (
+        "import numpy as np, ot; r = np.random.default_rng(1); n = {n}\n"
+        "x, y = r.random((n, 3)), r.random((n, 3)); t = __import__('time').perf_counter()\n"
+        "cost, perm, _ = ot.bsp.compute_bspot_bijection(x, y, n_plans=16)\n"
+        "print('COST', cost, __import__('time').perf_counter() - t)"
+    ),
+}
+
+
+def child(code: str, threads: int) -> "tuple[float, float, str]":
+    """Runs ``code`` in a fresh interpreter: (wall s, CPU s, stdout)."""
+    env = dict(os.environ, RAYON_NUM_THREADS=str(threads), OMP_NUM_THREADS=str(threads))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t = time.perf_counter()
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
+    wall = time.perf_counter() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu, out
+
+
+def main() -> None:
+    quick = "--quick" in sys.argv
+    cores = os.cpu_count() or 1
+    print(f"cores: {cores}" + (" (quick sizes: not the targets)" if quick else ""))
+    rows = []
+    sot_it, nes_it, n_bsp = (512, 125, 100_000) if quick else (4096, 1000, 1_000_000)
+    for name, code, target in [
+        (f"SOT 2D n=1024, {sot_it} it x 64 slices", CASES["sot"].format(it=sot_it), "<= 4 s one core"),
+        (f"NESOTS S2 n=4096, {nes_it} it x 32 slices", CASES["nesots"].format(it=nes_it), "<= 10 s one core"),
+    ]:
+        w1, c1, _ = child(code, 1)
+        w2, _, _ = child(code, 2)
+        print(f"{name:<44} one core {c1:7.2f} s CPU ({w1:6.2f} s wall)   2 cores {w2:6.2f} s wall   (target {target})")
+        rows.append({"case": name, "cpu_1": c1, "wall_1": w1, "wall_2": w2})
+    for label, key in [("BSP-OT pointillist", "bsp"), ("BSP-OT POT ot.bsp", "pot_bsp")]:
+        code = CASES[key].format(n=n_bsp)
+        try:
+            w1, c1, out1 = child(code, 1)
+            w2, _, _ = child(code, 2)
+        except subprocess.CalledProcessError as e:
+            print(f"{label}: skipped ({e.stderr.strip().splitlines()[-1] if e.stderr else e})")
+            continue
+        cost = float(out1.split("COST")[1].split()[0])
+        print(f"{label + f' 3D n={n_bsp}, 16 trees':<44} one core {c1:7.2f} s CPU ({w1:6.2f} s wall)   "
+              f"2 cores {w2:6.2f} s wall   mean cost {cost:.6g}   (target <= 15 s one core)")
+        rows.append({"case": label, "cpu_1": c1, "wall_1": w1, "wall_2": w2, "cost": cost})
+    if "--json" in sys.argv:
+        print(json.dumps(rows))
+
+
+if __name__ == "__main__":
+    main()
