@@ -71,8 +71,8 @@ def main() -> None:
         except subprocess.CalledProcessError as e:
             print(f"{label}: skipped ({e.stderr.strip().splitlines()[-1] if e.stderr else e})")
             continue
-        cost = float(out1.split("COST")[1].split()[0])
-        print(f"{label + f' 3D n={n_bsp}, 16 trees':<44} one core {c1:7.2f} s CPU ({w1:6.2f} s wall)   "
+        cost, inner = (float(v) for v in out1.split("COST")[1].split()[:2])
+        print(f"{label + f' 3D n={n_bsp}, 16 trees':<44} one core {c1:7.2f} s CPU ({inner:6.2f} s in the call)   "
               f"2 cores {w2:6.2f} s wall   mean cost {cost:.6g}   (target <= 15 s one core)")
         rows.append({"case": label, "cpu_1": c1, "wall_1": w1, "wall_2": w2, "cost": cost})
     if "--json" in sys.argv:

@@ -156,3 +156,19 @@ def test_sample_ldbn_options(tmp_path):
     np.testing.assert_array_equal(np.load(out), pt.Ldbn(target="step", randomize="shift", rng=2).sample(1024))
     r = run("sample", "ldbn", "-n", "1000", "-o", str(out))
     assert r.returncode != 0 and "4^j" in r.stderr
+
+
+def test_color_transfer_command(tmp_path):
+    import matplotlib.image as mpimg
+
+    rng = np.random.default_rng(0)
+    src = rng.random((20, 30, 3)) * 0.5
+    tgt = 0.5 + 0.5 * rng.random((10, 12, 3))
+    mpimg.imsave(tmp_path / "s.png", src)
+    mpimg.imsave(tmp_path / "t.png", tgt)
+    r = run("color-transfer", str(tmp_path / "s.png"), str(tmp_path / "t.png"), "-o", str(tmp_path / "o.png"))
+    assert r.returncode == 0, r.stderr
+    out = mpimg.imread(tmp_path / "o.png")
+    assert out.shape[:2] == (20, 30) and out[..., :3].min() >= 0.49
+    r = run("color-transfer", str(tmp_path / "s.png"), str(tmp_path / "missing.png"), "-o", str(tmp_path / "x.png"))
+    assert r.returncode != 0 and "error" in r.stderr

@@ -253,6 +253,27 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_color_transfer(args: argparse.Namespace) -> int:
+    import matplotlib.image as mpimg
+
+    from pointillist import ot
+
+    def load(path: str) -> np.ndarray:
+        img = np.asarray(mpimg.imread(path))
+        if img.dtype == np.uint8:
+            img = img / 255.0
+        if img.ndim != 3 or img.shape[-1] not in (3, 4):
+            raise ParameterError(f"invalid image: {path} has shape {img.shape}; expected an RGB or RGBA image")
+        return np.ascontiguousarray(img[..., :3], dtype=np.float64)
+
+    src, tgt = load(args.source), load(args.target)
+    out = ot.color_transfer(src, tgt, trees=args.trees, seed=args.seed)
+    mpimg.imsave(args.output, np.clip(out, 0.0, 1.0))
+    print(f"pointillist: colours of {args.target} -> {args.output} ({src.shape[1]}x{src.shape[0]}, "
+          f"{args.trees} BSP trees)", file=sys.stderr)
+    return 0
+
+
 def _cmd_study(args: argparse.Namespace) -> int:
     from pointillist.studies import convergence
 
@@ -388,6 +409,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
     p.add_argument("-o", "--output", default=None, help="CSV of the tidy table")
     p.set_defaults(func=_cmd_study)
+
+    p = sub.add_parser(
+        "color-transfer",
+        help="optimal-transport colour transfer between two images",
+        description="Give SOURCE the colour palette of TARGET: every pixel takes the colour of its match in a "
+        "BSP-OT bijection between the two images' RGB clouds (TARGET is resampled to SOURCE's pixel count). "
+        "PNG in and out (JPEG in, with Pillow).",
+    )
+    p.add_argument("source", metavar="SOURCE", help="image whose structure is kept")
+    p.add_argument("target", metavar="TARGET", help="image whose colours are used")
+    p.add_argument("-o", "--output", required=True, help="output image (.png)")
+    p.add_argument("--trees", type=int, default=16, help="BSP trees (default 16)")
+    p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    p.set_defaults(func=_cmd_color_transfer)
     return parser
 
 
