@@ -104,7 +104,7 @@ fn ball_to_cube_is_volume_preserving() {
         for q in pts.data.chunks_exact(d) {
             let mut x: Vec<f64> = q.iter().map(|v| 2.0 * v - 1.0).collect();
             let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-            if norm > 0.95 || norm < 0.05 {
+            if !(0.05..=0.95).contains(&norm) {
                 continue;
             }
             // Stay away from the region seams (finite differences straddle them).

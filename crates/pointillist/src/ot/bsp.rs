@@ -395,6 +395,7 @@ impl Tree {
         (0..d).map(|r| v[r * d + c]).collect()
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn split(
         &mut self,
         a: &mut Cloud,
@@ -574,7 +575,7 @@ pub fn bsp_matching(
     opts: &BspOptions,
     cancel: Cancel<'_>,
 ) -> Result<Matching, Error> {
-    if dim == 0 || x.is_empty() || x.len() % dim != 0 {
+    if dim == 0 || x.is_empty() || !x.len().is_multiple_of(dim) {
         return Err(Error::param(
             "x",
             format!(

@@ -79,7 +79,7 @@ pub fn ball_targets(d: usize, n: usize, target: SotTarget) -> Vec<f64> {
 }
 
 /// Sorts packed keys (see [`pack`]) with an LSD radix sort.
-pub(crate) fn sort_projections(keys: &mut Vec<u64>, buf: &mut Vec<u64>) {
+pub(crate) fn sort_projections(keys: &mut [u64], buf: &mut Vec<u64>) {
     let n = keys.len();
     if n < 256 {
         keys.sort_unstable();

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 /// Checks an (n, d) array of unit vectors (|‖x‖ − 1| ≤ 1e-9).
 fn check(points: &[f64], dim: usize) -> Result<usize, Error> {
-    if dim < 2 || points.is_empty() || points.len() % dim != 0 {
+    if dim < 2 || points.is_empty() || !points.len().is_multiple_of(dim) {
         return Err(Error::param(
             "points",
             format!(

@@ -200,7 +200,7 @@ pub fn sliced_wasserstein2(
     directions: usize,
     seed: Seed,
 ) -> Result<f64, Error> {
-    if dim == 0 || points.is_empty() || points.len() % dim != 0 {
+    if dim == 0 || points.is_empty() || !points.len().is_multiple_of(dim) {
         return Err(Error::param(
             "points",
             format!(
