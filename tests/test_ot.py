@@ -145,3 +145,38 @@ def test_sphere_errors() -> None:
         pt.ot.riesz_energy(np.ones((4, 3)))
     with pytest.raises(ParameterError, match="aggregate"):
         pt.ot.sphere_sot(10, aggregate="max")
+
+
+def test_projective_sot_optimises_the_projections() -> None:
+    full = pt.SlicedOT(2, iterations=200, slices=32, rng=1).sample(1024)
+    proj = pt.SlicedOT(2, iterations=200, slices=32, projections=[((0,), 1), ((1,), 1)], rng=1).sample(1024)
+    assert ((0 <= proj) & (proj < 1)).all()
+    for axis in (0, 1):
+        assert sliced_wasserstein(proj[:, axis]) < 0.3 * sliced_wasserstein(full[:, axis])
+    x4 = pt.SlicedOT(4, iterations=100, slices=32, projections=[((0, 1), 16, 1.0), ((2, 3), 16, 1.0)], rng=1).sample(512)
+    w = pt.WhiteNoise(4, rng=1).sample(512)
+    for ax in ((0, 1), (2, 3)):
+        assert sliced_wasserstein(x4[:, ax]) < sliced_wasserstein(w[:, ax]) / 10
+    assert "projections" in repr(pt.SlicedOT(2, projections=[((0,), 1)], rng=1))
+    with pytest.raises(ParameterError, match="axes"):
+        pt.SlicedOT(2, projections=[((0, 5), 4)], rng=1).sample(10)
+    with pytest.raises(ParameterError, match="cube"):
+        pt.SlicedOT(2, projections=[((0,), 1)], output="ball")
+
+
+def test_stippling_and_sample_targets() -> None:
+    img = np.ones((64, 64))
+    yy, xx = np.mgrid[0:64, 0:64]
+    img[(xx - 32) ** 2 + (yy - 32) ** 2 < 20**2] = 0.0          # a black disk
+    p = pt.ot.stipple(img, 500, iterations=100, rng=2)
+    r = np.hypot(p[:, 0] - 0.5, p[:, 1] - 0.5)
+    assert (r < 20 / 64 + 0.03).mean() > 0.97
+    white = pt.ot.density_samples(1.0 - img, 500, rng=2)
+    nn = lambda q: np.sort(np.linalg.norm(q[:, None] - q[None], axis=-1), axis=1)[:, 1].min()  # noqa: E731
+    assert nn(p) > 3 * nn(white)
+    with pytest.raises(ParameterError, match="positive mass"):
+        pt.ot.density_samples(np.zeros((4, 4)), 10)
+    with pytest.raises(ParameterError, match=">= 0"):
+        pt.ot.density_samples(-np.ones((4, 4)), 10)
+    with pytest.raises(ParameterError, match="in \\[0, 1\\]"):
+        pt.ot.sot_to_samples(np.full((10, 2), 2.0), 5)

@@ -26,6 +26,9 @@ __all__ = [
     "bsp_matching",
     "color_transfer",
     "sphere_sot",
+    "sot_to_samples",
+    "density_samples",
+    "stipple",
     "spherical_fibonacci",
     "riesz_energy",
     "nearest_angles",
@@ -52,6 +55,11 @@ class SlicedOT(Sampler):
         centroids of the n equal-mass bins.
     output : {"cube", "ball"}
         ``"ball"`` returns the optimised ball points (coordinates in [−1, 1]).
+    projections : list of (axes, slices, weight), optional
+        Projective SOT: optimise these coordinate projections together with the
+        full space, e.g. ``[((0, 1), 16, 1.0), ((2, 3), 16, 1.0)]``. The points
+        are then optimised directly in the cube against its exact projected
+        quantiles (no ball map); ``slices=0`` optimises the projections only.
 
     References
     ----------
@@ -70,10 +78,14 @@ class SlicedOT(Sampler):
         slices: int = 64,
         target: Literal["midpoint", "centroid"] = "midpoint",
         output: Literal["cube", "ball"] = "cube",
+        projections: Any = None,
         progress: bool = False,
         rng: RngLike = None,
     ) -> None:
         self.dim = _as_int("dim", dim)
+        self.projections = _projections(projections)
+        if self.projections and output != "cube":
+            raise ParameterError("invalid output: projective SOT works in the cube; use output=\"cube\"")
         self.iterations = _as_int("iterations", iterations)
         if self.iterations < 0:
             raise ParameterError(f"invalid iterations: {self.iterations} is negative; iterations must be >= 0")
@@ -89,8 +101,11 @@ class SlicedOT(Sampler):
         self._freeze()
 
     def _params(self) -> Dict[str, Any]:
-        return {"dim": self.dim, "iterations": self.iterations, "slices": self.slices,
-                "target": self.target, "output": self.output, "progress": self.progress}
+        params = {"dim": self.dim, "iterations": self.iterations, "slices": self.slices,
+                  "target": self.target, "output": self.output, "progress": self.progress}
+        if self.projections:
+            params["projections"] = self.projections
+        return params
 
     def run(self, n: int) -> "tuple[np.ndarray, Dict[str, Any]]":
         """``(points, report)``; the report has iterations, cost (last mean sliced
@@ -98,15 +113,133 @@ class SlicedOT(Sampler):
         from pointillist.pointset import _relax
 
         n = _as_int("n", n)
-        x, (its, cost, move, _) = _relax(
-            "sliced OT", self.iterations, self.progress,
-            lambda tick: _core.sot(self.dim, self.iterations, self.slices, self.target, self.output,
-                                   self.seed or 0, n, tick),
-        )
+        if self.projections:
+            call = lambda tick: _core.cube_sot(self.dim, self.iterations, self.slices,  # noqa: E731
+                                               self.projections, None, self.seed or 0, n, tick)
+        else:
+            call = lambda tick: _core.sot(self.dim, self.iterations, self.slices, self.target,  # noqa: E731
+                                          self.output, self.seed or 0, n, tick)
+        x, (its, cost, move, _) = _relax("sliced OT", self.iterations, self.progress, call)
         return x, {"iterations": its, "cost": cost, "max_move": move}
 
     def _sample(self, n: int) -> np.ndarray:
         return self.run(n)[0]
+
+
+def _projections(value: Any) -> "list[tuple[list[int], int, float]]":
+    """Normalises ``[(axes, slices, weight), ...]`` (weight optional, 1)."""
+    if value is None:
+        return []
+    out = []
+    for item in value:
+        item = tuple(item)
+        if len(item) not in (2, 3):
+            raise ParameterError(f"invalid projections: {item!r} is not (axes, slices[, weight])")
+        axes = [_as_int("axis", a) for a in (item[0] if np.ndim(item[0]) else [item[0]])]
+        out.append((axes, _as_int("slices", item[1]), float(item[2]) if len(item) == 3 else 1.0))
+    return out
+
+
+def sot_to_samples(
+    target: Any,
+    n: int,
+    *,
+    iterations: int = 1000,
+    slices: int = 64,
+    projections: Any = None,
+    progress: bool = False,
+    rng: RngLike = None,
+) -> "tuple[np.ndarray, Dict[str, Any]]":
+    """n points in [0, 1)^d distributed like the ``target`` samples (an (m, d)
+    array in [0, 1]^d), by sliced OT in the cube: per slice, n target samples are
+    drawn with replacement, projected and sorted. ``projections`` as in
+    :class:`SlicedOT`. Returns ``(points, report)``.
+
+    >>> t = np.random.default_rng(0).random((5000, 2)) * 0.5      # the square [0, ½)²
+    >>> x, _ = sot_to_samples(t, 200, iterations=50, rng=1)
+    >>> bool((x < 0.52).all())
+    True
+    """
+    from pointillist._rng import resolve
+    from pointillist.pointset import _relax
+
+    t = np.ascontiguousarray(target, dtype=np.float64)
+    if t.ndim != 2:
+        raise ParameterError(f"invalid target: expected an (m, d) array of samples, got shape {t.shape}")
+    its = _as_int("iterations", iterations)
+    if its < 0:
+        raise ParameterError(f"invalid iterations: {its} is negative; iterations must be >= 0")
+    seed = resolve(rng)
+    x, (done, cost, move, _) = _relax(
+        "sliced OT", its, progress,
+        lambda tick: _core.cube_sot(t.shape[1], its, _as_int("slices", slices), _projections(projections),
+                                    t, seed, _as_int("n", n), tick),
+    )
+    return x, {"iterations": done, "cost": cost, "max_move": move, "seed": seed}
+
+
+def density_samples(density: Any, m: int, *, rng: RngLike = None) -> np.ndarray:
+    """m points in [0, 1)² drawn from a piecewise-constant density given as an
+    (H, W) array of non-negative weights (row 0 at the top, so y = 1 − row/H).
+
+    >>> d = np.zeros((4, 4)); d[0, 3] = 1.0                       # only the top-right pixel
+    >>> p = density_samples(d, 100, rng=1)
+    >>> bool((p[:, 0] >= 0.75).all() and (p[:, 1] >= 0.75).all())
+    True
+    """
+    from pointillist._rng import resolve
+
+    w = np.asarray(density, dtype=np.float64)
+    if w.ndim != 2 or w.size == 0:
+        raise ParameterError(f"invalid density: expected an (H, W) array, got shape {w.shape}")
+    if not np.isfinite(w).all() or (w < 0).any():
+        raise ParameterError("invalid density: weights must be finite and >= 0")
+    total = w.sum()
+    if not total > 0:
+        raise ParameterError("invalid density: the weights sum to 0; a density needs positive mass")
+    g = np.random.default_rng(resolve(rng))
+    h, wd = w.shape
+    cells = g.choice(w.size, size=_as_int("m", m), p=(w / total).ravel())
+    r, c = np.divmod(cells, wd)
+    x = (c + g.random(len(cells))) / wd
+    y = 1.0 - (r + g.random(len(cells))) / h
+    return np.clip(np.stack([x, y], axis=1), 0.0, np.nextafter(1.0, 0.0))
+
+
+def stipple(
+    image: Any,
+    n: int,
+    *,
+    invert: bool = True,
+    iterations: int = 500,
+    slices: int = 64,
+    oversample: int = 64,
+    rng: RngLike = None,
+) -> np.ndarray:
+    """Stippling: n blue-noise points whose density follows an image (dark regions
+    dense when ``invert``), by sliced OT towards ``oversample · n`` samples of the
+    image's density. ``image``: (H, W) grey levels or (H, W, 3|4) colours in [0, 1]
+    (or uint8); points in [0, 1)² with y up.
+
+    >>> img = np.ones((32, 32)); img[:, :16] = 0.0                # left half black
+    >>> p = stipple(img, 300, iterations=50, rng=1)
+    >>> bool((p[:, 0] < 0.55).mean() > 0.95)
+    True
+    """
+    from pointillist._rng import resolve
+
+    a = np.asarray(image)
+    if a.dtype == np.uint8:
+        a = a / 255.0
+    a = np.asarray(a, dtype=np.float64)
+    if a.ndim == 3:
+        a = a[..., :3] @ np.array([0.2126, 0.7152, 0.0722])
+    if a.ndim != 2:
+        raise ParameterError(f"invalid image: expected (H, W) or (H, W, C), got shape {np.shape(image)}")
+    dens = 1.0 - a if invert else a
+    seed = resolve(rng)
+    target = density_samples(np.clip(dens, 0.0, None), _as_int("oversample", oversample) * _as_int("n", n), rng=seed)
+    return sot_to_samples(target, n, iterations=iterations, slices=slices, rng=seed)[0]
 
 
 def sliced_wasserstein(

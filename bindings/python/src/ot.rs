@@ -214,3 +214,55 @@ pub fn spherical_fibonacci<'py>(
         3,
     )
 }
+
+/// Sliced OT in the cube (projective, or towards target samples):
+/// `(points, (iterations, cost, max_move, true))`.
+#[pyfunction]
+#[pyo3(signature = (dim, iterations, slices, projections, target, seed, n, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn cube_sot<'py>(
+    py: Python<'py>,
+    dim: i64,
+    iterations: u32,
+    slices: i64,
+    projections: Vec<(Vec<i64>, i64, f64)>,
+    target: Option<PyReadonlyArray2<'py, f64>>,
+    seed: u64,
+    n: i128,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Relaxed<'py>> {
+    use pointillist::ot::{CubeSot, CubeTarget, Projection};
+    let d = usize::try_from(dim).unwrap_or(0);
+    let size = |v: i64| usize::try_from(v).unwrap_or(usize::MAX);
+    let projections = projections
+        .into_iter()
+        .map(|(axes, s, w)| Projection {
+            axes: axes.into_iter().map(size).collect(),
+            slices: usize::try_from(s).unwrap_or(0),
+            weight: w,
+        })
+        .collect();
+    let target = match &target {
+        None => CubeTarget::Uniform,
+        Some(t) => {
+            let (data, td) = borrow(t).map_err(py_err)?;
+            if td != d {
+                return Err(py_err(Error::param(
+                    "target",
+                    format!("target samples have {td} coordinates, the points {d}"),
+                )));
+            }
+            CubeTarget::Samples(data.to_vec())
+        }
+    };
+    let s = CubeSot::new(
+        d,
+        iterations,
+        usize::try_from(slices).unwrap_or(usize::MAX),
+        projections,
+        target,
+        Seed(seed),
+    )
+    .map_err(py_err)?;
+    relax(py, n, d, progress, move |n, obs, c| s.run(n, obs, c))
+}

@@ -561,3 +561,136 @@ fn sphere_metrics_known_answers() {
     assert!(riesz_energy(&pair, 3, -1.0).is_err());
     assert!(cap_discrepancy(&pair, 3, 0, Seed(1)).is_err());
 }
+
+#[test]
+fn cube_sot_projective_and_non_uniform() {
+    use pointillist::ot::cube::{CubeSot, CubeTarget, Projection};
+    trait Run {
+        fn sample_run(&self, n: usize) -> PointSet;
+    }
+    impl Run for CubeSot {
+        fn sample_run(&self, n: usize) -> PointSet {
+            self.run(n, &mut |_, _| true, Cancel::NEVER).unwrap().0
+        }
+    }
+    let n = 1024;
+    let sw2 = |p: &[f64]| sliced_wasserstein2(p, 2, SwTarget::Cube, 256, Seed(4)).unwrap();
+    let sw1 = |p: &PointSet, axis: usize| {
+        let c: Vec<f64> = p.data.chunks_exact(2).map(|q| q[axis]).collect();
+        sliced_wasserstein2(&c, 1, SwTarget::Cube, 2, Seed(4)).unwrap()
+    };
+    // Full space only vs full space + both 1D projections.
+    let full = CubeSot::new(2, 150, 32, vec![], CubeTarget::Uniform, Seed(1))
+        .unwrap()
+        .sample_run(n);
+    let proj = CubeSot::new(
+        2,
+        150,
+        32,
+        vec![
+            Projection {
+                axes: vec![0],
+                slices: 1,
+                weight: 1.0,
+            },
+            Projection {
+                axes: vec![1],
+                slices: 1,
+                weight: 1.0,
+            },
+        ],
+        CubeTarget::Uniform,
+        Seed(1),
+    )
+    .unwrap()
+    .sample_run(n);
+    let white = WhiteNoise::new(2, Seed(1)).unwrap().sample(n).unwrap();
+    assert!(
+        sw2(&full.data) < sw2(&white.data) / 20.0,
+        "full {} white {}",
+        sw2(&full.data),
+        sw2(&white.data)
+    );
+    assert!(sw2(&proj.data) < sw2(&white.data) / 10.0);
+    for axis in 0..2 {
+        assert!(
+            sw1(&proj, axis) < 0.2 * sw1(&full, axis),
+            "axis {axis}: projective {} vs full {}",
+            sw1(&proj, axis),
+            sw1(&full, axis)
+        );
+    }
+    assert!(proj.data.iter().all(|x| (0.0..1.0).contains(x)));
+    // A target given by samples: the disk of radius 0.25 around (0.5, 0.5).
+    let cand = WhiteNoise::new(2, Seed(8))
+        .unwrap()
+        .sample(40000)
+        .unwrap()
+        .data;
+    let disk: Vec<f64> = cand
+        .chunks_exact(2)
+        .filter(|q| (q[0] - 0.5).powi(2) + (q[1] - 0.5).powi(2) < 0.0625)
+        .flatten()
+        .copied()
+        .collect();
+    let s = CubeSot::new(
+        2,
+        100,
+        32,
+        vec![],
+        CubeTarget::Samples(disk.clone()),
+        Seed(2),
+    )
+    .unwrap();
+    let p = s.sample_run(800);
+    let outside = p
+        .data
+        .chunks_exact(2)
+        .filter(|q| (q[0] - 0.5).powi(2) + (q[1] - 0.5).powi(2) > 0.27 * 0.27)
+        .count();
+    assert!(outside < 8, "{outside} of 800 outside the disk");
+    // Thread independence.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    assert_eq!(p, pool.install(|| s.sample_run(800)));
+    // Errors.
+    assert!(CubeSot::new(2, 1, 0, vec![], CubeTarget::Uniform, Seed(1)).is_err());
+    assert!(CubeSot::new(
+        2,
+        1,
+        4,
+        vec![Projection {
+            axes: vec![0, 0],
+            slices: 1,
+            weight: 1.0
+        }],
+        CubeTarget::Uniform,
+        Seed(1)
+    )
+    .is_err());
+    assert!(CubeSot::new(
+        2,
+        1,
+        4,
+        vec![Projection {
+            axes: vec![2],
+            slices: 1,
+            weight: 1.0
+        }],
+        CubeTarget::Uniform,
+        Seed(1)
+    )
+    .is_err());
+    assert!(CubeSot::new(
+        2,
+        1,
+        4,
+        vec![],
+        CubeTarget::Samples(vec![2.0, 0.5]),
+        Seed(1)
+    )
+    .is_err());
+    assert!(CubeSot::new(11, 1, 4, vec![], CubeTarget::Uniform, Seed(1)).is_err());
+}

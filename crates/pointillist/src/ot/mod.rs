@@ -3,11 +3,13 @@
 
 pub mod ball;
 pub mod bsp;
+pub mod cube;
 pub mod sliced;
 pub mod sphere;
 pub mod sphere_metrics;
 pub mod sw;
 
 pub use bsp::{bsp_matching, BspOptions, Matching};
+pub use cube::{CubeSot, CubeTarget, Projection};
 pub use sliced::{SlicedOt, SotOutput, SotTarget};
 pub use sphere::{Aggregate, SphereSot, SphereTarget};

@@ -166,6 +166,11 @@ impl CubeProjection {
     }
 }
 
+/// The midpoint quantiles F⁻¹((i + ½)/n) of ⟨U, θ⟩ for U uniform in the cube.
+pub(crate) fn cube_quantiles(theta: &[f64], n: usize) -> Vec<f64> {
+    CubeProjection::new(theta).quantiles((0..n).map(|i| (i as f64 + 0.5) / n as f64))
+}
+
 /// L uniform unit directions in R^d from a seed.
 fn random_directions(d: usize, count: usize, seed: Seed) -> Vec<f64> {
     let mut out = vec![0.0; count * d];
