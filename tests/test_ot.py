@@ -180,3 +180,15 @@ def test_stippling_and_sample_targets() -> None:
         pt.ot.density_samples(-np.ones((4, 4)), 10)
     with pytest.raises(ParameterError, match="in \\[0, 1\\]"):
         pt.ot.sot_to_samples(np.full((10, 2), 2.0), 5)
+
+
+def test_hyperbolic_sot() -> None:
+    x, rep = pt.ot.hyperbolic_sot(500, iterations=150, slices=16, rng=1)
+    q = -x[:, 0] ** 2 + (x[:, 1:] ** 2).sum(1)
+    assert x.shape == (500, 3) and (np.abs(q + 1) <= 1e-12 * x[:, 0] ** 2).all()
+    d = pt.ot.lorentz_to_poincare(x)
+    assert (np.linalg.norm(d, axis=1) < 1).all()
+    with pytest.raises(ParameterError, match="hyperboloid"):
+        pt.ot.hyperbolic_sot(10, target=np.ones((4, 3)), rng=1)
+    with pytest.raises(ParameterError, match="coordinates"):
+        pt.ot.hyperbolic_sot(10, target=np.ones((4, 2)), rng=1)

@@ -26,6 +26,8 @@ __all__ = [
     "bsp_matching",
     "color_transfer",
     "sphere_sot",
+    "hyperbolic_sot",
+    "lorentz_to_poincare",
     "sot_to_samples",
     "density_samples",
     "stipple",
@@ -386,6 +388,54 @@ def sphere_sot(
                                       aggregate == "median", seed, _as_int("n", n), tick),
     )
     return x, {"iterations": done, "cost": cost, "max_move": move, "seed": seed}
+
+
+def hyperbolic_sot(
+    n: int,
+    dim: int = 2,
+    *,
+    iterations: int = 1000,
+    slices: int = 32,
+    radius: float = 1.5,
+    target: Any = None,
+    aggregate: Literal["median", "mean"] = "median",
+    progress: bool = False,
+    rng: RngLike = None,
+) -> "tuple[np.ndarray, Dict[str, Any]]":
+    """Blue-noise points in hyperbolic space H^dim by NESOTS (geodesic slices
+    through the origin, Lorentz model): ``(points, report)`` with points as
+    (n, dim + 1) Lorentz coordinates, ⟨x, x⟩_L = −1 to 1e-12 relative.
+
+    The target is the uniform measure on the geodesic ball of ``radius`` around
+    the origin, or ``target`` samples on the hyperboloid. See
+    :func:`lorentz_to_poincare` to plot them in the Poincaré ball.
+
+    >>> x, _ = hyperbolic_sot(300, iterations=50, rng=1)
+    >>> x.shape, bool(np.allclose(-x[:, 0] ** 2 + (x[:, 1:] ** 2).sum(1), -1))
+    ((300, 3), True)
+    """
+    from pointillist._rng import resolve
+    from pointillist.pointset import _relax
+
+    if aggregate not in ("median", "mean"):
+        raise ParameterError(f"invalid aggregate: {aggregate!r} is not one of median, mean")
+    its = _as_int("iterations", iterations)
+    if its < 0:
+        raise ParameterError(f"invalid iterations: {its} is negative; iterations must be >= 0")
+    t = None if target is None else np.ascontiguousarray(target, dtype=np.float64)
+    seed = resolve(rng)
+    x, (done, cost, move, _) = _relax(
+        "NESOTS (hyperbolic)", its, progress,
+        lambda tick: _core.hyperbolic_sot(_as_int("dim", dim), its, _as_int("slices", slices), float(radius), t,
+                                          aggregate == "median", seed, _as_int("n", n), tick),
+    )
+    return x, {"iterations": done, "cost": cost, "max_move": move, "seed": seed}
+
+
+def lorentz_to_poincare(x: Any) -> np.ndarray:
+    """Maps Lorentz coordinates (x₀, x_s) to the Poincaré ball: x_s / (1 + x₀)."""
+    a = np.asarray(x, dtype=np.float64)
+    return a[:, 1:] / (1.0 + a[:, :1])
 
 
 def spherical_fibonacci(n: int) -> np.ndarray:

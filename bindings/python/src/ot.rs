@@ -266,3 +266,49 @@ pub fn cube_sot<'py>(
     .map_err(py_err)?;
     relax(py, n, d, progress, move |n, obs, c| s.run(n, obs, c))
 }
+
+/// NESOTS on H^dim: `(points (n, dim + 1) Lorentz, (iterations, cost, max_move, true))`.
+#[pyfunction]
+#[pyo3(signature = (dim, iterations, slices, radius, target, median, seed, n, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn hyperbolic_sot<'py>(
+    py: Python<'py>,
+    dim: i64,
+    iterations: u32,
+    slices: i64,
+    radius: f64,
+    target: Option<PyReadonlyArray2<'py, f64>>,
+    median: bool,
+    seed: u64,
+    n: i128,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Relaxed<'py>> {
+    use pointillist::ot::{HyperbolicSot, HyperbolicTarget};
+    let d = usize::try_from(dim).unwrap_or(0);
+    let target = match &target {
+        None => HyperbolicTarget::Disk(radius),
+        Some(t) => {
+            let (data, td) = borrow(t).map_err(py_err)?;
+            if td != d + 1 {
+                return Err(py_err(Error::param(
+                    "target",
+                    format!(
+                        "target samples have {td} coordinates; H^{d} in the Lorentz model needs {}",
+                        d + 1
+                    ),
+                )));
+            }
+            HyperbolicTarget::Samples(data.to_vec())
+        }
+    };
+    let s = HyperbolicSot::new(
+        d,
+        iterations,
+        usize::try_from(slices).unwrap_or(0),
+        target,
+        median,
+        Seed(seed),
+    )
+    .map_err(py_err)?;
+    relax(py, n, d + 1, progress, move |n, obs, c| s.run(n, obs, c))
+}

@@ -9,6 +9,8 @@ pub enum Domain {
     Sphere,
     /// The closed unit ball.
     Ball,
+    /// The hyperboloid model of hyperbolic space (`dim` Lorentz coordinates).
+    Hyperbolic,
 }
 
 /// `n` points as one contiguous row-major `n × dim` array.

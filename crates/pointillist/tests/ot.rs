@@ -694,3 +694,86 @@ fn cube_sot_projective_and_non_uniform() {
     .is_err());
     assert!(CubeSot::new(11, 1, 4, vec![], CubeTarget::Uniform, Seed(1)).is_err());
 }
+
+#[test]
+fn nesots_hyperbolic_stays_on_the_hyperboloid_and_matches_its_target() {
+    use pointillist::ot::hyperbolic::{HyperbolicSot, HyperbolicTarget};
+    let lorentz = |p: &[f64]| -p[0] * p[0] + p[1..].iter().map(|v| v * v).sum::<f64>();
+    let s = HyperbolicSot::new(2, 200, 16, HyperbolicTarget::Disk(1.5), true, Seed(1)).unwrap();
+    let mut costs = Vec::new();
+    let (p, rep) = s
+        .run(
+            600,
+            &mut |_, c| {
+                costs.push(c);
+                true
+            },
+            Cancel::NEVER,
+        )
+        .unwrap();
+    assert_eq!(rep.iterations, 200);
+    for q in p.data.chunks_exact(3) {
+        assert!(
+            (lorentz(q) + 1.0).abs() <= 1e-12 * q[0] * q[0],
+            "<x,x>_L = {}",
+            lorentz(q)
+        );
+        assert!(q[0] >= 1.0);
+    }
+    // Points stay in (about) the target ball: geodesic radius acosh(x0) ≤ 1.5.
+    let outside = p
+        .data
+        .chunks_exact(3)
+        .filter(|q| q[0].acosh() > 1.6)
+        .count();
+    assert!(outside <= 3, "{outside} points beyond the target disk");
+    assert!(
+        costs[costs.len() - 1] < costs[0],
+        "cost {} -> {}",
+        costs[0],
+        costs[costs.len() - 1]
+    );
+    // More regular than the i.i.d. start: larger minimal geodesic distance.
+    let (w, _) = HyperbolicSot::new(2, 0, 16, HyperbolicTarget::Disk(1.5), true, Seed(1))
+        .unwrap()
+        .run(600, &mut |_, _| true, Cancel::NEVER)
+        .unwrap();
+    let min_dist = |x: &[f64]| {
+        let pts: Vec<&[f64]> = x.chunks_exact(3).collect();
+        let mut best = f64::INFINITY;
+        for i in 0..pts.len() {
+            for j in i + 1..pts.len() {
+                let c = -(-pts[i][0] * pts[j][0] + pts[i][1] * pts[j][1] + pts[i][2] * pts[j][2]);
+                best = best.min(c.max(1.0).acosh());
+            }
+        }
+        best
+    };
+    assert!(
+        min_dist(&p.data) > 3.0 * min_dist(&w.data),
+        "{} vs {}",
+        min_dist(&p.data),
+        min_dist(&w.data)
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let small = HyperbolicSot::new(3, 10, 4, HyperbolicTarget::Disk(1.0), false, Seed(3)).unwrap();
+    let a = small.run(200, &mut |_, _| true, Cancel::NEVER).unwrap().0;
+    assert_eq!(
+        a,
+        pool.install(|| small.run(200, &mut |_, _| true, Cancel::NEVER).unwrap().0)
+    );
+    assert!(HyperbolicSot::new(0, 1, 1, HyperbolicTarget::Disk(1.0), true, Seed(1)).is_err());
+    assert!(HyperbolicSot::new(2, 1, 1, HyperbolicTarget::Disk(-1.0), true, Seed(1)).is_err());
+    assert!(HyperbolicSot::new(
+        2,
+        1,
+        1,
+        HyperbolicTarget::Samples(vec![0.5, 0.0, 0.0]),
+        true,
+        Seed(1)
+    )
+    .is_err());
+}
