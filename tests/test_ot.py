@@ -192,3 +192,17 @@ def test_hyperbolic_sot() -> None:
         pt.ot.hyperbolic_sot(10, target=np.ones((4, 3)), rng=1)
     with pytest.raises(ParameterError, match="coordinates"):
         pt.ot.hyperbolic_sot(10, target=np.ones((4, 2)), rng=1)
+
+
+def test_projective_sphere_and_rotations() -> None:
+    q = pt.ot.rotation_sot(300, iterations=150, slices=16, rng=4)
+    assert q.shape == (300, 4) and (q[:, 0] >= 0).all()
+    assert np.abs(np.linalg.norm(q, axis=1) - 1).max() < 1e-12
+    # Rotation angle between two quaternions: 2 acos |q · q'|.
+    def min_angle(a):
+        c = np.abs(a @ a.T)
+        np.fill_diagonal(c, 0)
+        return 2 * np.arccos(np.clip(c.max(), 0, 1))
+    w = np.random.default_rng(4).normal(size=(300, 4))
+    w /= np.linalg.norm(w, axis=1)[:, None]
+    assert min_angle(q) > 2 * min_angle(w)

@@ -27,6 +27,7 @@ __all__ = [
     "color_transfer",
     "sphere_sot",
     "hyperbolic_sot",
+    "rotation_sot",
     "lorentz_to_poincare",
     "sot_to_samples",
     "density_samples",
@@ -354,6 +355,7 @@ def sphere_sot(
     slices: int = 32,
     target: Any = None,
     aggregate: Literal["median", "mean"] = "median",
+    projective: bool = False,
     progress: bool = False,
     rng: RngLike = None,
 ) -> "tuple[np.ndarray, Dict[str, Any]]":
@@ -385,9 +387,21 @@ def sphere_sot(
     x, (done, cost, move, _) = _relax(
         "NESOTS", its, progress,
         lambda tick: _core.sphere_sot(_as_int("dim", dim), its, _as_int("slices", slices), t,
-                                      aggregate == "median", seed, _as_int("n", n), tick),
+                                      aggregate == "median", bool(projective), seed, _as_int("n", n), tick),
     )
     return x, {"iterations": done, "cost": cost, "max_move": move, "seed": seed}
+
+
+def rotation_sot(n: int, *, iterations: int = 1000, slices: int = 32, rng: RngLike = None) -> np.ndarray:
+    """n well-spread 3D rotations as unit quaternions (w, x, y, z) with w ≥ 0, by
+    NESOTS in P³ (q and −q are the same rotation).
+
+    >>> q = rotation_sot(64, iterations=50, rng=1)
+    >>> q.shape, bool((q[:, 0] >= 0).all())
+    ((64, 4), True)
+    """
+    q, _ = sphere_sot(n, 4, iterations=iterations, slices=slices, projective=True, rng=rng)
+    return np.where(q[:, :1] < 0, -q, q)
 
 
 def hyperbolic_sot(

@@ -114,7 +114,7 @@ pub fn bsp_matching<'py>(
 
 /// NESOTS on S^{dim−1}: `(points, (iterations, cost, max_move, true))`.
 #[pyfunction]
-#[pyo3(signature = (dim, iterations, slices, target, median, seed, n, progress=None))]
+#[pyo3(signature = (dim, iterations, slices, target, median, projective, seed, n, progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sphere_sot<'py>(
     py: Python<'py>,
@@ -123,6 +123,7 @@ pub fn sphere_sot<'py>(
     slices: i64,
     target: Option<PyReadonlyArray2<'py, f64>>,
     median: bool,
+    projective: bool,
     seed: u64,
     n: i128,
     progress: Option<Bound<'py, PyAny>>,
@@ -155,7 +156,8 @@ pub fn sphere_sot<'py>(
         agg,
         Seed(seed),
     )
-    .map_err(py_err)?;
+    .map_err(py_err)?
+    .projective(projective);
     relax(py, n, d, progress, move |n, obs, c| s.run(n, obs, c))
 }
 

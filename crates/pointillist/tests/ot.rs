@@ -777,3 +777,60 @@ fn nesots_hyperbolic_stays_on_the_hyperboloid_and_matches_its_target() {
     )
     .is_err());
 }
+
+#[test]
+fn nesots_projective_spreads_lines_and_rotations() {
+    use pointillist::ot::sphere::{Aggregate, SphereSot, SphereTarget};
+    let min_proj = |x: &[f64], d: usize| {
+        let v: Vec<&[f64]> = x.chunks_exact(d).collect();
+        let mut best = f64::INFINITY;
+        for i in 0..v.len() {
+            for j in i + 1..v.len() {
+                let c: f64 = v[i].iter().zip(v[j]).map(|(a, b)| a * b).sum();
+                best = best.min(c.abs().min(1.0).acos());
+            }
+        }
+        best
+    };
+    for d in [3usize, 4] {
+        let s = SphereSot::new(
+            d,
+            200,
+            16,
+            SphereTarget::Uniform,
+            Aggregate::Median,
+            Seed(2),
+        )
+        .unwrap()
+        .projective(true);
+        let (p, _) = s.run(400, &mut |_, _| true, Cancel::NEVER).unwrap();
+        let w = SphereSot::new(d, 0, 16, SphereTarget::Uniform, Aggregate::Median, Seed(2))
+            .unwrap()
+            .projective(true);
+        let (q, _) = w.run(400, &mut |_, _| true, Cancel::NEVER).unwrap();
+        for r in p.data.chunks_exact(d) {
+            assert!((r.iter().map(|v| v * v).sum::<f64>().sqrt() - 1.0).abs() < 1e-12);
+        }
+        let (a, b) = (min_proj(&p.data, d), min_proj(&q.data, d));
+        assert!(
+            a > 3.0 * b,
+            "P^{}: min projective distance {a} vs white {b}",
+            d - 1
+        );
+        // The symmetrised set {±x} is uniform on the sphere.
+        let sym: Vec<f64> = p
+            .data
+            .iter()
+            .copied()
+            .chain(p.data.iter().map(|v| -v))
+            .collect();
+        let symw: Vec<f64> = q
+            .data
+            .iter()
+            .copied()
+            .chain(q.data.iter().map(|v| -v))
+            .collect();
+        let sw = |x: &[f64]| sliced_wasserstein2(x, d, SwTarget::Sphere, 128, Seed(1)).unwrap();
+        assert!(sw(&sym) < sw(&symw) / 5.0);
+    }
+}

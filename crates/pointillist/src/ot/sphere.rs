@@ -59,6 +59,7 @@ pub struct SphereSot {
     target: SphereTarget,
     aggregate: Aggregate,
     seed: Seed,
+    antipodal: bool,
 }
 
 /// A uniform point on S^{d−1} (normalised Gaussian).
@@ -247,7 +248,19 @@ impl SphereSot {
             target,
             aggregate,
             seed,
+            antipodal: false,
         })
+    }
+
+    /// Projective space P^{d−1} = S^{d−1}/±: every point stands for the
+    /// pair ±x. Slices transport the symmetrised set {±x_i} (2n points) to
+    /// the symmetrised target, and a point moves by the median of its own
+    /// per-slice vectors and the negated ones of its antipode (the
+    /// reference code's scheme). With d = 4 the points are unit quaternions
+    /// of rotations (q and −q are the same rotation).
+    pub fn projective(mut self, antipodal: bool) -> Self {
+        self.antipodal = antipodal;
+        self
     }
 
     /// Runs NESOTS; `observer(iteration, sliced cost)` after each (false
@@ -285,7 +298,10 @@ impl SphereSot {
                 }
             }
         }
-        let mask: u64 = (n.max(2) as u64).next_power_of_two() - 1;
+        // The transported set: the points, and their antipodes in P^{d−1}.
+        let nn = if self.antipodal { 2 * n } else { n };
+        let antipodal = self.antipodal;
+        let mask: u64 = (nn.max(2) as u64).next_power_of_two() - 1;
         let mut report = RelaxationReport {
             iterations: 0,
             energy: f64::NAN,
@@ -293,8 +309,8 @@ impl SphereSot {
             converged: true,
         };
         let mut eps = 0.9f64;
-        // Per-slice tangent vectors, slice-major and reused: vecs[k][i·d ..].
-        let mut vecs: Vec<Vec<f64>> = vec![vec![0.0; n * d]; m];
+        // Per-slice tangent vectors, slice-major and reused: vecs[k][j·d ..].
+        let mut vecs: Vec<Vec<f64>> = vec![vec![0.0; nn * d]; m];
         for it in 0..self.iterations {
             cancel.check()?;
             let pts_ref = &pts;
@@ -333,12 +349,19 @@ impl SphereSot {
                         };
                         ((PI + fast_atan2(c2, c1)) / (2.0 * PI), c1, c2)
                     };
-                    let mut c = Vec::with_capacity(n);
-                    let mut keys: Vec<u64> = Vec::with_capacity(n);
-                    for (i, p) in pts_ref.chunks_exact(d).enumerate() {
-                        let (s, c1, c2) = abscissa(p);
+                    let mut c = Vec::with_capacity(nn);
+                    let mut keys: Vec<u64> = Vec::with_capacity(nn);
+                    let mut neg = vec![0.0; d];
+                    for j in 0..nn {
+                        let p = &pts_ref[(j % n) * d..(j % n + 1) * d];
+                        let (s, c1, c2) = if j < n {
+                            abscissa(p)
+                        } else {
+                            neg.iter_mut().zip(p).for_each(|(a, b)| *a = -b);
+                            abscissa(&neg)
+                        };
                         c.push((s, c1, c2));
-                        keys.push(crate::ot::sliced::pack_key(s, i, mask));
+                        keys.push(crate::ot::sliced::pack_key(s, j, mask));
                     }
                     keys.sort_unstable();
                     let sorted: Vec<f64> =
@@ -349,44 +372,50 @@ impl SphereSot {
                             let alpha = sorted
                                 .iter()
                                 .enumerate()
-                                .map(|(r, &s)| s - (r as f64 + 0.5) / n as f64)
+                                .map(|(r, &s)| s - (r as f64 + 0.5) / nn as f64)
                                 .sum::<f64>()
-                                / n as f64;
+                                / nn as f64;
                             sorted
                                 .iter()
                                 .enumerate()
-                                .map(|(r, &s)| (r as f64 + 0.5) / n as f64 + alpha - s)
+                                .map(|(r, &s)| (r as f64 + 0.5) / nn as f64 + alpha - s)
                                 .collect()
                         }
                         SphereTarget::Samples(t) => {
                             let tm = (t.len() / d) as u64;
-                            let mut tk: Vec<f64> = (0..n)
+                            let mut tk: Vec<f64> = (0..nn)
                                 .map(|_| {
                                     let j = next_below(&mut rng, tm) as usize;
-                                    abscissa(&t[j * d..(j + 1) * d]).0
+                                    let q = &t[j * d..(j + 1) * d];
+                                    if antipodal && next_f64(&mut rng) < 0.5 {
+                                        let neg: Vec<f64> = q.iter().map(|v| -v).collect();
+                                        abscissa(&neg).0
+                                    } else {
+                                        abscissa(q).0
+                                    }
                                 })
                                 .collect();
                             tk.sort_unstable_by(f64::total_cmp);
                             let cost = |shift: i64| -> f64 {
-                                (0..n)
+                                (0..nn)
                                     .map(|r| {
-                                        let j = (r as i64 + shift).rem_euclid(n as i64) as usize;
+                                        let j = (r as i64 + shift).rem_euclid(nn as i64) as usize;
                                         let dd = circ(sorted[r] - tk[j]);
                                         dd * dd
                                     })
                                     .sum()
                             };
                             let mean =
-                                sorted.iter().zip(&tk).map(|(s, t)| s - t).sum::<f64>() / n as f64;
-                            let k0 = -(mean * n as f64).round() as i64;
+                                sorted.iter().zip(&tk).map(|(s, t)| s - t).sum::<f64>() / nn as f64;
+                            let k0 = -(mean * nn as f64).round() as i64;
                             let best = (k0 - 3..=k0 + 3)
                                 .chain(std::iter::once(0))
                                 .map(|sh| (cost(sh), sh))
                                 .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
                                 .map_or(0, |b| b.1);
-                            (0..n)
+                            (0..nn)
                                 .map(|r| {
-                                    let j = (r as i64 + best).rem_euclid(n as i64) as usize;
+                                    let j = (r as i64 + best).rem_euclid(nn as i64) as usize;
                                     let mut dd = tk[j] - sorted[r];
                                     dd -= dd.round();
                                     dd
@@ -424,19 +453,32 @@ impl SphereSot {
                 .par_chunks_exact_mut(d)
                 .enumerate()
                 .map_init(
-                    || (vec![0.0; d], vec![0.0; m * d]),
+                    || {
+                        (
+                            vec![0.0; d],
+                            vec![0.0; if antipodal { 2 * m * d } else { m * d }],
+                        )
+                    },
                     |(g, v), (i, p)| {
-                        // Gather this point's per-slice vectors.
+                        // Gather this point's per-slice vectors (and, in P^{d−1},
+                        // the negated vectors of its antipode).
                         for (k, sl) in vecs_ref.iter().enumerate() {
                             v[k * d..(k + 1) * d].copy_from_slice(&sl[i * d..(i + 1) * d]);
+                            if antipodal {
+                                let a = &sl[(i + n) * d..(i + n + 1) * d];
+                                for q in 0..d {
+                                    v[(m + k) * d + q] = -a[q];
+                                }
+                            }
                         }
                         let (g, v) = (&mut g[..], &v[..]);
                         match aggregate {
                             Aggregate::Median => geometric_median(v, d, g),
                             Aggregate::Mean => {
                                 g.iter_mut().for_each(|x| *x = 0.0);
+                                let rows = (v.len() / d) as f64;
                                 for row in v.chunks_exact(d) {
-                                    g.iter_mut().zip(row).for_each(|(a, b)| *a += b / m as f64);
+                                    g.iter_mut().zip(row).for_each(|(a, b)| *a += b / rows);
                                 }
                             }
                         }
@@ -457,7 +499,7 @@ impl SphereSot {
                 )
                 .reduce(|| 0.0, f64::max);
             eps *= 0.999;
-            let energy = sliced_cost / (n as f64 * m as f64);
+            let energy = sliced_cost / (nn as f64 * m as f64);
             report = RelaxationReport {
                 iterations: it + 1,
                 energy,
