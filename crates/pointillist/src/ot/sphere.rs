@@ -351,17 +351,19 @@ impl SphereSot {
                     };
                     let mut c = Vec::with_capacity(nn);
                     let mut keys: Vec<u64> = Vec::with_capacity(nn);
-                    let mut neg = vec![0.0; d];
-                    for j in 0..nn {
-                        let p = &pts_ref[(j % n) * d..(j % n + 1) * d];
-                        let (s, c1, c2) = if j < n {
-                            abscissa(p)
-                        } else {
-                            neg.iter_mut().zip(p).for_each(|(a, b)| *a = -b);
-                            abscissa(&neg)
-                        };
+                    for (j, p) in pts_ref.chunks_exact(d).enumerate() {
+                        let (s, c1, c2) = abscissa(p);
                         c.push((s, c1, c2));
                         keys.push(crate::ot::sliced::pack_key(s, j, mask));
+                    }
+                    if antipodal {
+                        let mut neg = vec![0.0; d];
+                        for (j, p) in pts_ref.chunks_exact(d).enumerate() {
+                            neg.iter_mut().zip(p).for_each(|(a, b)| *a = -b);
+                            let (s, c1, c2) = abscissa(&neg);
+                            c.push((s, c1, c2));
+                            keys.push(crate::ot::sliced::pack_key(s, n + j, mask));
+                        }
                     }
                     keys.sort_unstable();
                     let sorted: Vec<f64> =
