@@ -25,6 +25,15 @@ pub struct PointSet {
 }
 
 impl PointSet {
+    /// 2D points in the unit cube from `[x, y]` pairs.
+    pub fn from_pairs(pts: &[[f64; 2]]) -> PointSet {
+        PointSet {
+            data: pts.as_flattened().to_vec(),
+            dim: 2,
+            domain: Domain::UnitCube,
+        }
+    }
+
     /// No points of `dim` coordinates in the unit cube.
     pub fn empty(dim: usize) -> PointSet {
         PointSet {

@@ -237,16 +237,7 @@ impl HyperbolicSot {
                         .seed
                         .rng(Stream::Axis, (u64::from(it) << 20) | k as u64);
                     let mut v = vec![0.0; d];
-                    let mut n2 = 0.0;
-                    while n2 < 1e-24 {
-                        n2 = 0.0;
-                        for x in v.iter_mut() {
-                            *x = crate::warp::normal_quantile(next_f64(&mut rng).max(1e-300));
-                            n2 += *x * *x;
-                        }
-                    }
-                    let inv = 1.0 / n2.sqrt();
-                    v.iter_mut().for_each(|x| *x *= inv);
+                    super::unit_gaussian(&mut rng, &mut v);
                     let coord = |p: &[f64]| -> (f64, f64) {
                         let b: f64 = p[1..].iter().zip(&v).map(|(a, c)| a * c).sum();
                         ((b / p[0]).clamp(-1.0 + 1e-16, 1.0 - 1e-16).atanh(), b)

@@ -10,8 +10,27 @@ pub mod sphere;
 pub mod sphere_metrics;
 pub mod sw;
 
+use crate::seed::next_f64;
 pub use bsp::{bsp_matching, BspOptions, Matching};
 pub use cube::{CubeSot, CubeTarget, Projection};
+
+/// A uniform unit vector (normalised standard Gaussian; redrawn in the
+/// vanishing case): a uniform point on the sphere or a random direction.
+pub(crate) fn unit_gaussian(rng: &mut rand_pcg::Pcg64Mcg, out: &mut [f64]) {
+    loop {
+        let mut n2 = 0.0;
+        for v in out.iter_mut() {
+            *v = crate::warp::normal_quantile(next_f64(rng).max(1e-300));
+            n2 += *v * *v;
+        }
+        if n2 > 1e-24 {
+            let inv = 1.0 / n2.sqrt();
+            out.iter_mut().for_each(|v| *v *= inv);
+            return;
+        }
+    }
+}
+
 pub use hyperbolic::{HyperbolicSot, HyperbolicTarget};
 pub use sliced::{SlicedOt, SotOutput, SotTarget};
 pub use sphere::{Aggregate, SphereSot, SphereTarget};

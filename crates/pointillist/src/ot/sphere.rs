@@ -24,6 +24,7 @@
 //! Slices run in parallel and are combined per point in slice order, so
 //! results are bit-identical for any thread count.
 
+use super::unit_gaussian;
 use crate::cancel::Cancel;
 use crate::error::Error;
 use crate::points::{Domain, PointSet};
@@ -60,22 +61,6 @@ pub struct SphereSot {
     aggregate: Aggregate,
     seed: Seed,
     antipodal: bool,
-}
-
-/// A uniform point on S^{d−1} (normalised Gaussian).
-fn uniform_sphere_point(rng: &mut rand_pcg::Pcg64Mcg, out: &mut [f64]) {
-    loop {
-        let mut n2 = 0.0;
-        for v in out.iter_mut() {
-            *v = crate::warp::normal_quantile(next_f64(rng).max(1e-300));
-            n2 += *v * *v;
-        }
-        if n2 > 1e-24 {
-            let inv = 1.0 / n2.sqrt();
-            out.iter_mut().for_each(|v| *v *= inv);
-            return;
-        }
-    }
 }
 
 /// Geometric median of `k` vectors of dimension d (rows of `v`) by
@@ -285,7 +270,7 @@ impl SphereSot {
             match &self.target {
                 SphereTarget::Uniform => {
                     for p in pts.chunks_exact_mut(d) {
-                        uniform_sphere_point(&mut rng, p);
+                        unit_gaussian(&mut rng, p);
                     }
                 }
                 SphereTarget::Samples(t) => {
@@ -324,9 +309,9 @@ impl SphereSot {
                     // A random great circle.
                     let mut e1 = vec![0.0; d];
                     let mut e2 = vec![0.0; d];
-                    uniform_sphere_point(&mut rng, &mut e1);
+                    unit_gaussian(&mut rng, &mut e1);
                     loop {
-                        uniform_sphere_point(&mut rng, &mut e2);
+                        unit_gaussian(&mut rng, &mut e2);
                         let dot: f64 = e1.iter().zip(&e2).map(|(a, b)| a * b).sum();
                         if dot.abs() < 0.999 {
                             e2.iter_mut().zip(&e1).for_each(|(b, a)| *b -= dot * a);

@@ -3,7 +3,7 @@
 
 use super::ball::BallMarginal;
 use crate::error::Error;
-use crate::seed::{next_f64, Seed, Stream};
+use crate::seed::{Seed, Stream};
 use rayon::prelude::*;
 
 /// Checks an (n, d) array of unit vectors (|‖x‖ − 1| ≤ 1e-9).
@@ -119,16 +119,7 @@ pub fn cap_discrepancy(
         .map(|c| {
             let mut rng = seed.rng(Stream::Axis, c as u64);
             let mut v = vec![0.0; dim];
-            let mut n2 = 0.0;
-            while n2 < 1e-24 {
-                n2 = 0.0;
-                for x in v.iter_mut() {
-                    *x = crate::warp::normal_quantile(next_f64(&mut rng).max(1e-300));
-                    n2 += *x * *x;
-                }
-            }
-            let inv = 1.0 / n2.sqrt();
-            v.iter_mut().for_each(|x| *x *= inv);
+            super::unit_gaussian(&mut rng, &mut v);
             let mut t: Vec<f64> = points
                 .chunks_exact(dim)
                 .map(|p| p.iter().zip(&v).map(|(a, b)| a * b).sum())

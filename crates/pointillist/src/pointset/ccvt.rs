@@ -25,7 +25,7 @@
 use crate::cancel::Cancel;
 use crate::error::Error;
 use crate::points::{Domain, PointSet};
-use crate::pointset::pairs::wrap;
+use crate::pointset::pairs::{min_image, wrap};
 use crate::pointset::RelaxationReport;
 use crate::sampler::Sampler;
 use crate::seed::{next_f64, Seed, Stream};
@@ -112,18 +112,8 @@ fn greedy_assignment(sites: &[[f64; 2]], samples: &[[f64; 2]], c: usize) -> Vec<
 }
 
 #[inline]
-fn min_img(mut d: f64) -> f64 {
-    if d > 0.5 {
-        d -= 1.0;
-    } else if d < -0.5 {
-        d += 1.0;
-    }
-    d
-}
-
-#[inline]
 fn d2(a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (min_img(a[0] - b[0]), min_img(a[1] - b[1]));
+    let (dx, dy) = (min_image(a[0] - b[0]), min_image(a[1] - b[1]));
     dx * dx + dy * dy
 }
 
@@ -220,8 +210,8 @@ impl Ccvt {
                     let (mut sx, mut sy) = (0.0, 0.0);
                     for &x in own {
                         let q = samples[x as usize];
-                        sx += min_img(q[0] - s[0]);
-                        sy += min_img(q[1] - s[1]);
+                        sx += min_image(q[0] - s[0]);
+                        sy += min_image(q[1] - s[1]);
                     }
                     let (dx, dy) = (sx / c as f64, sy / c as f64);
                     (
@@ -292,15 +282,7 @@ impl Ccvt {
                 break;
             }
         }
-        let data = sites.iter().flat_map(|p| [p[0], p[1]]).collect();
-        Ok((
-            PointSet {
-                data,
-                dim: 2,
-                domain: Domain::UnitCube,
-            },
-            report,
-        ))
+        Ok((PointSet::from_pairs(&sites), report))
     }
 }
 

@@ -28,7 +28,7 @@ use crate::cancel::Cancel;
 use crate::error::Error;
 use crate::metrics::neighbors::CellGrid;
 use crate::points::{Domain, PointSet, PointsView};
-use crate::pointset::pairs::wrap;
+use crate::pointset::pairs::{min_image, wrap};
 use crate::pointset::RelaxationReport;
 use crate::sampler::Sampler;
 use crate::seed::{next_f64, Seed, Stream};
@@ -119,14 +119,6 @@ impl Fattal {
                 0.0
             }
         };
-        let min_img = |mut d: f64| {
-            if d > 0.5 {
-                d -= 1.0;
-            } else if d < -0.5 {
-                d += 1.0;
-            }
-            d
-        };
         let total_energy = |pts: &[[f64; 2]]| -> f64 {
             let pairs = super::pairs::TorusPairs::new(pts, cutoff.min(0.5));
             (0..pts.len())
@@ -153,7 +145,7 @@ impl Fattal {
         for sweep in 0..self.sweeps {
             cancel.check()?;
             let accepted = if g >= 3 {
-                self.colored_sweep(&mut pts, g, sweep, scale, max_move, &phi, &min_img)
+                self.colored_sweep(&mut pts, g, sweep, scale, max_move, &phi)
             } else {
                 // Small sets: one sequential sweep over all points.
                 let mut acc = 0usize;
@@ -166,8 +158,8 @@ impl Fattal {
                     let mut de = 0.0;
                     for (j, o) in pts.iter().enumerate() {
                         if j != i {
-                            de += phi(min_img(q[0] - o[0]), min_img(q[1] - o[1]))
-                                - phi(min_img(p[0] - o[0]), min_img(p[1] - o[1]));
+                            de += phi(min_image(q[0] - o[0]), min_image(q[1] - o[1]))
+                                - phi(min_image(p[0] - o[0]), min_image(p[1] - o[1]));
                         }
                     }
                     if self.accept(de, &mut rng) {
@@ -188,15 +180,7 @@ impl Fattal {
                 break;
             }
         }
-        let data = pts.iter().flat_map(|p| [p[0], p[1]]).collect();
-        Ok((
-            PointSet {
-                data,
-                dim: 2,
-                domain: Domain::UnitCube,
-            },
-            report,
-        ))
+        Ok((PointSet::from_pairs(&pts), report))
     }
 
     #[inline]
@@ -222,7 +206,6 @@ impl Fattal {
         scale: f64,
         max_move: f64,
         phi: &(impl Fn(f64, f64) -> f64 + Sync),
-        min_img: &(impl Fn(f64) -> f64 + Sync),
     ) -> usize {
         let grid = CellGrid::new(
             PointsView {
@@ -276,8 +259,8 @@ impl Fattal {
                                     } else {
                                         snapshot[j as usize]
                                     };
-                                    de += phi(min_img(q[0] - o[0]), min_img(q[1] - o[1]))
-                                        - phi(min_img(p[0] - o[0]), min_img(p[1] - o[1]));
+                                    de += phi(min_image(q[0] - o[0]), min_image(q[1] - o[1]))
+                                        - phi(min_image(p[0] - o[0]), min_image(p[1] - o[1]));
                                 }
                             }
                         }

@@ -25,8 +25,8 @@
 
 use crate::cancel::Cancel;
 use crate::error::Error;
-use crate::points::{Domain, PointSet};
-use crate::pointset::pairs::wrap;
+use crate::points::PointSet;
+use crate::pointset::pairs::{min_image, wrap};
 use crate::pointset::RelaxationReport;
 use crate::sampler::Sampler;
 use crate::seed::Seed;
@@ -98,22 +98,12 @@ impl Grid {
                         continue;
                     }
                     let q = pts[j as usize];
-                    let d = [min_img(q[0] - p[0]), min_img(q[1] - p[1])];
+                    let d = [min_image(q[0] - p[0]), min_image(q[1] - p[1])];
                     out.push((d[0] * d[0] + d[1] * d[1], d, j));
                 }
             }
         }
     }
-}
-
-#[inline]
-fn min_img(mut d: f64) -> f64 {
-    if d > 0.5 {
-        d -= 1.0;
-    } else if d < -0.5 {
-        d += 1.0;
-    }
-    d
 }
 
 /// Circumcentre and squared radius of a triangle (None when degenerate).
@@ -348,15 +338,7 @@ impl Fpo {
                 break;
             }
         }
-        let data = pts.iter().flat_map(|p| [p[0], p[1]]).collect();
-        Ok((
-            PointSet {
-                data,
-                dim: 2,
-                domain: Domain::UnitCube,
-            },
-            report,
-        ))
+        Ok((PointSet::from_pairs(&pts), report))
     }
 }
 

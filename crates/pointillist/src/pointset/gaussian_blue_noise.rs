@@ -15,6 +15,7 @@ use crate::cancel::Cancel;
 use crate::error::Error;
 use crate::metrics::neighbors::CellGrid;
 use crate::points::{Domain, PointSet, PointsView};
+use crate::pointset::pairs::min_image;
 use crate::pointset::RelaxationReport;
 use crate::sampler::{Sampler, ONE_MINUS_EPSILON};
 use crate::seed::Seed;
@@ -119,22 +120,8 @@ impl GaussianBlueNoise {
                         let q = pts[j];
                         let (mut dx, mut dy) = (p[0] - q[0], p[1] - q[1]);
                         if self.toroidal {
-                            // Minimal image by branches (`round` is a libm call
-                            // on baseline x86-64); |dx|, |dy| < 1.
-                            dx += if dx > 0.5 {
-                                -1.0
-                            } else if dx < -0.5 {
-                                1.0
-                            } else {
-                                0.0
-                            };
-                            dy += if dy > 0.5 {
-                                -1.0
-                            } else if dy < -0.5 {
-                                1.0
-                            } else {
-                                0.0
-                            };
+                            dx = min_image(dx);
+                            dy = min_image(dy);
                         }
                         let rr = dx * dx + dy * dy;
                         if rr < cutoff * cutoff {
@@ -198,15 +185,7 @@ impl GaussianBlueNoise {
                 break;
             }
         }
-        let data = pts.iter().flat_map(|p| [p[0], p[1]]).collect();
-        Ok((
-            PointSet {
-                data,
-                dim: 2,
-                domain: Domain::UnitCube,
-            },
-            report,
-        ))
+        Ok((PointSet::from_pairs(&pts), report))
     }
 }
 

@@ -14,7 +14,7 @@
 
 use crate::cancel::Cancel;
 use crate::error::Error;
-use crate::points::{Domain, PointSet};
+use crate::points::PointSet;
 use crate::sampler::{Sampler, ONE_MINUS_EPSILON};
 use crate::seed::{next_f64, Seed, Stream};
 use delaunator::{next_halfedge, prev_halfedge, triangulate, Point, EMPTY};
@@ -100,15 +100,7 @@ impl Lloyd {
                 break;
             }
         }
-        let data = pts.iter().flat_map(|p| [p[0], p[1]]).collect();
-        Ok((
-            PointSet {
-                data,
-                dim: 2,
-                domain: Domain::UnitCube,
-            },
-            report,
-        ))
+        Ok((PointSet::from_pairs(&pts), report))
     }
 }
 

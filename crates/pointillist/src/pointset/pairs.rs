@@ -47,18 +47,7 @@ impl<'a> TorusPairs<'a> {
                 return;
             }
             let q = self.pts[j];
-            let (mut dx, mut dy) = (p[0] - q[0], p[1] - q[1]);
-            // Minimal image (branches: `round` is a libm call on baseline x86-64).
-            if dx > 0.5 {
-                dx -= 1.0;
-            } else if dx < -0.5 {
-                dx += 1.0;
-            }
-            if dy > 0.5 {
-                dy -= 1.0;
-            } else if dy < -0.5 {
-                dy += 1.0;
-            }
+            let (dx, dy) = (min_image(p[0] - q[0]), min_image(p[1] - q[1]));
             let r2 = dx * dx + dy * dy;
             if r2 < self.cut2 {
                 f(j, dx, dy, r2);
@@ -82,6 +71,18 @@ impl<'a> TorusPairs<'a> {
             }
         }
     }
+}
+
+/// The minimal-image form of a coordinate difference in (−1, 1) on the
+/// unit torus, by branches (`round` is a libm call on baseline x86-64).
+#[inline]
+pub(crate) fn min_image(mut d: f64) -> f64 {
+    if d > 0.5 {
+        d -= 1.0;
+    } else if d < -0.5 {
+        d += 1.0;
+    }
+    d
 }
 
 /// Wraps onto [0, 1).

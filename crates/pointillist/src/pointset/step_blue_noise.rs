@@ -21,7 +21,7 @@
 
 use crate::cancel::Cancel;
 use crate::error::Error;
-use crate::points::{Domain, PointSet};
+use crate::points::PointSet;
 use crate::pointset::pairs::{wrap, TorusPairs};
 use crate::pointset::RelaxationReport;
 use crate::sampler::Sampler;
@@ -284,15 +284,7 @@ impl StepBlueNoise {
                 break;
             }
         }
-        let data = best.iter().flat_map(|p| [p[0], p[1]]).collect();
-        Ok((
-            PointSet {
-                data,
-                dim: 2,
-                domain: Domain::UnitCube,
-            },
-            report,
-        ))
+        Ok((PointSet::from_pairs(&best), report))
     }
 }
 
