@@ -619,10 +619,6 @@ class Lloyd(Sampler):
 
     def run(self, n: int) -> "tuple[np.ndarray, Dict[str, Any]]":
         """``(points, report)``; the report has iterations, energy, max_shift, converged."""
-        import warnings
-
-        from pointillist.errors import ConvergenceWarning
-
         n = _as_int("n", n)
         x, (its, energy, shift, converged) = _relax(
             "lloyd", self.iterations, self.progress,
@@ -630,12 +626,7 @@ class Lloyd(Sampler):
         )
         report = {"iterations": its, "energy": energy, "max_shift": shift, "converged": converged}
         if n and self.iterations and not converged:
-            warnings.warn(
-                f"Lloyd stopped on its budget of {its} iterations with a largest move of {shift:.3g} "
-                f"spacings (tolerance {self.tolerance}); raise iterations",
-                ConvergenceWarning,
-                stacklevel=2,
-            )
+            _budget_warning("Lloyd", its, f"largest move {shift:.3g} spacings, tolerance {self.tolerance}")
         return x, report
 
     def _sample(self, n: int) -> np.ndarray:
