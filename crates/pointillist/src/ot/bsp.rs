@@ -661,8 +661,9 @@ pub fn bsp_matching(
             }
         }
     }
-    let perm = best.map(|b| b.0).unwrap_or_default();
-    let cost = matching_cost(x, y, dim, &perm);
+    // The per-point costs are kept up to date by the merges and swaps.
+    let (perm, costs) = best.unwrap_or_default();
+    let cost = costs.iter().sum();
     Ok(Matching { perm, cost })
 }
 

@@ -178,9 +178,7 @@ impl CubeSot {
         observer: &mut dyn FnMut(u32, f64) -> bool,
         cancel: Cancel<'_>,
     ) -> Result<(PointSet, RelaxationReport), Error> {
-        if n >= 1 << 31 {
-            return Err(Error::param("n", format!("{n} points exceed 2^31 - 1")));
-        }
+        super::check_count(n)?;
         let d = self.dim;
         let mut pts = vec![0.0; n * d];
         {

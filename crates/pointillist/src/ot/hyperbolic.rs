@@ -130,12 +130,7 @@ impl HyperbolicSot {
                 format!("hyperbolic space H^d needs d in 1..=64 (points have d + 1 coordinates), got {dim}"),
             ));
         }
-        if slices == 0 || slices > 65536 {
-            return Err(Error::param(
-                "slices",
-                format!("{slices} is outside 1..=65536"),
-            ));
-        }
+        super::check_slices(slices)?;
         match &target {
             HyperbolicTarget::Disk(r) => {
                 if !(*r > 0.0 && *r <= 20.0) {
@@ -183,9 +178,7 @@ impl HyperbolicSot {
         observer: &mut dyn FnMut(u32, f64) -> bool,
         cancel: Cancel<'_>,
     ) -> Result<(PointSet, RelaxationReport), Error> {
-        if n >= 1 << 31 {
-            return Err(Error::param("n", format!("{n} points exceed 2^31 - 1")));
-        }
+        super::check_count(n)?;
         let (d, w, m) = (self.dim, self.dim + 1, self.slices);
         let draw = |rng: &mut rand_pcg::Pcg64Mcg, out: &mut [f64]| match &self.target {
             HyperbolicTarget::Disk(r) => disk_point(d, *r, rng, out),

@@ -10,7 +10,29 @@ pub mod sphere;
 pub mod sphere_metrics;
 pub mod sw;
 
+use crate::error::Error;
 use crate::seed::next_f64;
+
+/// The slice count of one iteration: 1..=65536.
+pub(crate) fn check_slices(slices: usize) -> Result<(), Error> {
+    if (1..=65536).contains(&slices) {
+        Ok(())
+    } else {
+        Err(Error::param(
+            "slices",
+            format!("{slices} is outside 1..=65536"),
+        ))
+    }
+}
+
+/// Point counts are indexed by 31 bits (packed sort keys).
+pub(crate) fn check_count(n: usize) -> Result<(), Error> {
+    if n >= 1 << 31 {
+        Err(Error::param("n", format!("{n} points exceed 2^31 - 1")))
+    } else {
+        Ok(())
+    }
+}
 pub use bsp::{bsp_matching, BspOptions, Matching};
 pub use cube::{CubeSot, CubeTarget, Projection};
 

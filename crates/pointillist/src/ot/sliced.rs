@@ -283,12 +283,7 @@ impl SlicedOt {
                 format!("{dim} is outside 1..=64 for sliced optimal transport"),
             ));
         }
-        if !(1..=65536).contains(&slices) {
-            return Err(Error::param(
-                "slices",
-                format!("{slices} is outside 1..=65536"),
-            ));
-        }
+        super::check_slices(slices)?;
         Ok(SlicedOt {
             dim,
             iterations,
@@ -312,9 +307,7 @@ impl SlicedOt {
         observer: &mut dyn FnMut(u32, f64) -> bool,
         cancel: Cancel<'_>,
     ) -> Result<(PointSet, RelaxationReport), Error> {
-        if n >= 1 << 31 {
-            return Err(Error::param("n", format!("{n} points exceed 2^31 - 1")));
-        }
+        super::check_count(n)?;
         let d = self.dim;
         let mut pts = uniform_ball(n, d, self.seed);
         let targets = ball_targets(d, n, self.target);

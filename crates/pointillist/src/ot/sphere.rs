@@ -197,12 +197,7 @@ impl SphereSot {
                 format!("the sphere S^(d-1) needs an ambient dim in 2..=1024, got {dim}"),
             ));
         }
-        if slices == 0 || slices > 65536 {
-            return Err(Error::param(
-                "slices",
-                format!("{slices} is outside 1..=65536"),
-            ));
-        }
+        super::check_slices(slices)?;
         if let SphereTarget::Samples(t) = &target {
             if t.is_empty() || t.len() % dim != 0 {
                 return Err(Error::param(
@@ -259,9 +254,7 @@ impl SphereSot {
         observer: &mut dyn FnMut(u32, f64) -> bool,
         cancel: Cancel<'_>,
     ) -> Result<(PointSet, RelaxationReport), Error> {
-        if n >= 1 << 31 {
-            return Err(Error::param("n", format!("{n} points exceed 2^31 - 1")));
-        }
+        super::check_count(n)?;
         let d = self.dim;
         let m = self.slices;
         let mut pts = vec![0.0; n * d];
