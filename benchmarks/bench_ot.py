@@ -55,14 +55,17 @@ def main() -> None:
     print(f"cores: {cores}" + (" (quick sizes: not the targets)" if quick else ""))
     rows = []
     sot_it, nes_it, n_bsp = (512, 125, 100_000) if quick else (4096, 1000, 1_000_000)
-    for name, code, target in [
-        (f"SOT 2D n=1024, {sot_it} it x 64 slices", CASES["sot"].format(it=sot_it), "<= 4 s one core"),
-        (f"NESOTS S2 n=4096, {nes_it} it x 32 slices", CASES["nesots"].format(it=nes_it), "<= 10 s one core"),
+    # References: the research codes on one core of this machine kind (issue 5).
+    for name, code, target, ref in [
+        (f"SOT 2D n=1024, {sot_it} it x 64 slices", CASES["sot"].format(it=sot_it), "<= 4 s one core", 17.7),
+        (f"NESOTS S2 n=4096, {nes_it} it x 32 slices", CASES["nesots"].format(it=nes_it), "<= 10 s one core", 233.0),
     ]:
         w1, c1, _ = child(code, 1)
         w2, _, _ = child(code, 2)
-        print(f"{name:<44} one core {c1:7.2f} s CPU ({w1:6.2f} s wall)   2 cores {w2:6.2f} s wall   (target {target})")
+        vs = "" if quick else f"   {ref / c1:5.1f}x the reference's {ref:g} s"
+        print(f"{name:<44} one core {c1:7.2f} s CPU ({w1:6.2f} s wall)   2 cores {w2:6.2f} s wall{vs}   (target {target})")
         rows.append({"case": name, "cpu_1": c1, "wall_1": w1, "wall_2": w2})
+    inner_of = {}
     for label, key in [("BSP-OT pointillist", "bsp"), ("BSP-OT POT ot.bsp", "pot_bsp")]:
         code = CASES[key].format(n=n_bsp)
         try:
@@ -75,6 +78,11 @@ def main() -> None:
         print(f"{label + f' 3D n={n_bsp}, 16 trees':<44} one core {c1:7.2f} s CPU ({inner:6.2f} s in the call)   "
               f"2 cores {w2:6.2f} s wall   mean cost {cost:.6g}   (target <= 15 s one core)")
         rows.append({"case": label, "cpu_1": c1, "wall_1": w1, "wall_2": w2, "cost": cost})
+        inner_of[key] = (inner, cost)
+    if len(inner_of) == 2:
+        (t_ours, c_ours), (t_pot, c_pot) = inner_of["bsp"], inner_of["pot_bsp"]
+        ref = "" if quick else f"; {29.0 / t_ours:.2f}x the reference code's 29 s"
+        print(f"BSP-OT vs POT on one core: {t_pot / t_ours:.2f}x faster, cost {100 * (c_ours / c_pot - 1):+.2f} %{ref}")
     if "--json" in sys.argv:
         print(json.dumps(rows))
 
