@@ -34,6 +34,11 @@ LATENCY = 0.5
 EXIT = 5.0
 #: Seconds the call runs before SIGINT.
 DELAY = 1.0
+#: Cases signalled later, in a phase the first second does not reach.
+LATE = {
+    # The damped-Newton steps of BNOT (CG solves) after the first diagrams.
+    "bnot_newton": 4.0,
+}
 
 _BIG = "10**6"  # an iteration budget that is never reached
 CASES = {
@@ -59,22 +64,22 @@ CASES = {
     "bsp_matching": "pt.ot.bsp_matching(rng.random((2 * 10**6, 3)), rng.random((2 * 10**6, 3)))",
     "riesz_energy": "pt.ot.riesz_energy(unit(rng.normal(size=(10**5, 3))))",
     "bnot": f"pt.Bnot(iterations={_BIG}, rng=1).sample(300_000)",
+    "bnot_newton": f"pt.Bnot(iterations={_BIG}, rng=1).sample(300_000)",
     "semi_discrete_w2": "pt.metrics.transport.semi_discrete_w2(rng.random((10**6, 2)))",
     "orthogonal_array": "pt.OrthogonalArray(4, construction='bush', strength=15, rng=1).sample(3**15)",
     "design.orthogonal_array": "pt.design.orthogonal_array(construction='bush', strength=16, levels=3, factors=4, rng=1)",
 }
 
 #: Known not to stop in time: the core loop does not poll its Cancel often
-#: enough, or at all. Strict, so a fix shows up. One now: bnot, below.
-SLOW_TO_STOP: Dict[str, str] = {
-    "bnot": "stopped 0.67 s after SIGINT on a quiet fresh-clone CI run after the flat power-diagram rewrite "
-    "(0.12 s at load 16 before it); the phase that does not poll is not found yet",
-}
+#: enough, or at all. Strict, so a fix shows up. None now: bnot was one (its
+#: conjugate-gradient solve polled every 64 iterations, 0.3-1 s at n = 300,000;
+#: it now polls every iteration).
+SLOW_TO_STOP: Dict[str, str] = {}
 
 #: Slow cases whose latency sits at the limit, so they pass on some runs; not
-#: strict, or CI would fail at random: bnot (0.14 s here, 0.67 s once in CI). Lloyd's triangulation runs on
-#: a helper thread while the step polls (it was 0.9 to 2.1 s).
-_BORDERLINE: set = {"bnot"}
+#: strict, or CI would fail at random. Lloyd's triangulation runs on a helper
+#: thread while the step polls (it was 0.9 to 2.1 s).
+_BORDERLINE: set = set()
 
 _SCRIPT = """
 import sys, time, warnings
@@ -116,8 +121,9 @@ def test_ctrl_c_stops_promptly(name):
     try:
         assert p.stdout is not None
         assert p.stdout.readline().strip() == "ready", p.stderr.read() if p.stderr else ""
-        time.sleep(DELAY)
-        assert p.poll() is None, f"{name} finished within {DELAY} s: raise its size"
+        delay = LATE.get(name, DELAY)
+        time.sleep(delay)
+        assert p.poll() is None, f"{name} finished within {delay} s: raise its size"
         p.send_signal(signal.SIGINT)
         sent = time.monotonic()
         try:

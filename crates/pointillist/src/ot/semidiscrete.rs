@@ -123,9 +123,6 @@ fn errors(cells: &Diagram, nu: f64) -> (f64, f64, f64) {
     (l2.sqrt(), max, min_area)
 }
 
-/// CG iterations between cancellation polls.
-const CG_PER_POLL: usize = 64;
-
 /// Solves `(L + α 𝟙𝟙ᵀ) d = b` (Jacobi-preconditioned CG) to a relative
 /// residual `rtol`; returns the iterations taken.
 fn solve_laplacian(
@@ -180,9 +177,9 @@ fn solve_laplacian(
     let mut rz: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
     let max_it = (10 * n).clamp(100, 100_000);
     for it in 0..max_it {
-        if it % CG_PER_POLL == 0 {
-            cancel.check()?;
-        }
+        // One iteration is O(n + edges): a few ms at n = 300,000, so every
+        // iteration polls (64 between polls took 0.3-1 s to stop there).
+        cancel.check()?;
         apply(&p, &mut ap);
         let pap: f64 = p.iter().zip(&ap).map(|(a, b)| a * b).sum();
         if pap <= 0.0 || !pap.is_finite() {
