@@ -2,9 +2,10 @@
 
 One long-lived process per test module: it reads length-prefixed pickles
 ``(kind, payload)`` on stdin and writes ``(status, class, mro, message,
-seconds)`` back. It runs under a 4 GiB address space, so an unchecked
-allocation fails fast; an abort or a hang kills only this process, which
-the parent sees and reports with the case that caused it.
+seconds)`` back (seconds: the lesser of wall and CPU time). It runs under
+a 4 GiB address space, so an unchecked allocation fails fast; an abort or
+a hang kills only this process, which the parent sees and reports with the
+case that caused it.
 """
 
 from __future__ import annotations
@@ -105,7 +106,7 @@ def main():
         if msg is None:
             return
         kind, payload = msg
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         try:
             result = KINDS[kind](payload)
             extra = None
@@ -114,7 +115,12 @@ def main():
             reply = ("ok", "", (), "", extra)
         except BaseException as e:  # noqa: BLE001 - classify everything
             reply = ("error", type(e).__name__, tuple(c.__name__ for c in type(e).__mro__), str(e)[:500], None)
-        _send(out, (*reply[:4], time.perf_counter() - t, reply[4]))
+        # The lesser of wall and CPU time (all threads): a loaded machine
+        # stretches wall time, not CPU time, and a call that really runs
+        # long has both; a call blocked without CPU hits the parent's
+        # wall-clock cut-off as a "hang".
+        seconds = min(time.perf_counter() - t, time.process_time() - c)
+        _send(out, (*reply[:4], seconds, reply[4]))
 
 
 if __name__ == "__main__":

@@ -46,7 +46,8 @@ from hypothesis import strategies as st
 from pointillist.schema import schema
 
 HERE = pathlib.Path(__file__).resolve().parent
-#: Seconds one case may take before it counts as a hang (loaded CI machines).
+#: Seconds one case may take (the lesser of its wall and CPU time, so a loaded
+#: machine does not count); the worker is killed as hung LIMIT + 20 s of wall time in.
 LIMIT = 10.0
 PROFILE = os.environ.get("HYPOTHESIS_PROFILE", "ci")
 FUZZ_SECONDS = float(os.environ.get("FUZZ_SECONDS", "600"))
@@ -558,6 +559,49 @@ REGRESSIONS = {
         f"{name} n = 2**31-1": ("sampler", (name, {}, 2**31 - 1, None, None), "error")
         for name in ("sot", "cube_sot", "sphere_sot", "projective_sot", "hyperbolic_sot")
     },
+    # Aborts (make fuzz, 2026-12-24): 2^31 - 1 trees or directions allocated unchecked.
+    **{
+        f"{fn} trees 2**31-1": ("call", (f"pointillist.ot.{fn}", args, {"trees": 2**31 - 1}), "error")
+        for fn, args in (
+            ("bsp_matching", (np.full((1, 1), 0.6), np.full((1, 1), 0.6))),
+            ("bsp_partial_matching", (np.full((1, 1), 0.6), np.full((2, 1), 0.6))),
+            ("bsp_transport_plan", (np.full((1, 1), 0.6), np.full((2, 1), 0.6))),
+        )
+    },
+    "sliced_wasserstein directions 2**31-1": (
+        "call",
+        ("pointillist.ot.sliced_wasserstein", (np.full((1, 1), 0.6), "cube"), {"directions": 2**31 - 1}),
+        "error",
+    ),
+    # IndexError: a 3-D array with no set in it.
+    "pair_correlation empty stack": (
+        "call",
+        ("pointillist.metrics.pair_correlation.pair_correlation", (np.zeros((0, 0, 0)),), {}),
+        "error",
+    ),
+    # Segmentation fault: the enumeration's recursion (one frame a
+    # coordinate) overflowed a worker thread's stack.
+    "star one point in 40000-D": (
+        "call",
+        ("pointillist.metrics.discrepancy.star", (np.full((1, 40000), 0.5),), {"method": "enumeration"}),
+        "ok",
+    ),
+    # 20 s: choosing the split axis cost O(d²) per split.
+    "star_bracket two points in 1000-D": (
+        "call",
+        (
+            "pointillist.metrics.discrepancy.star_bracket",
+            (np.random.default_rng(0).random((2, 1000)),),
+            {"iterations": 1, "restarts": 1},
+        ),
+        "ok",
+    ),
+    # 23 s and a 2 GiB grid: the default resolution 256 in 3-D.
+    "power_spectrum 3-D default resolution": (
+        "call",
+        ("pointillist.metrics.spectrum.power_spectrum", (np.random.default_rng(0).random((60, 3)),), {}),
+        "ok",
+    ),
     # 23 s for 100 points: a tiny sigma built 8192² grid cells per step.
     "gaussian_blue_noise tiny sigma": (
         "sampler",

@@ -3,12 +3,12 @@
 
 use crate::args::Int;
 use crate::arrays::borrow;
-use crate::detach::run;
+use crate::detach::{run, run_cancellable};
 use crate::errors::py_err;
 use crate::iterative::{iterate, Iterated};
 use numpy::PyReadonlyArray2;
 use pointillist::args::{budget, size_in};
-use pointillist::metrics::sliced_wasserstein::{sliced_wasserstein2, SwTarget};
+use pointillist::metrics::sliced_wasserstein::{sliced_wasserstein2_with, SwTarget};
 use pointillist::ot::{SlicedOt, SotOutput, SotTarget};
 use pointillist::seed::Seed;
 use pointillist::Error;
@@ -76,8 +76,8 @@ pub fn sliced_wasserstein<'py>(
     let target = SwTarget::parse(target).map_err(py_err)?;
     let (data, dim) = borrow(&points).map_err(py_err)?;
     let directions = usize::try_from(directions).unwrap_or(0);
-    run(py, move || {
-        sliced_wasserstein2(data, dim, target, directions, Seed(seed))
+    run_cancellable(py, move |cancel| {
+        sliced_wasserstein2_with(data, dim, target, directions, Seed(seed), cancel)
     })
 }
 

@@ -171,6 +171,15 @@ pub fn format_bytes(bytes: u128) -> String {
     }
 }
 
+/// What to lower when a request sized by option `name` is too large.
+fn ask(name: &str) -> String {
+    match name {
+        "n" => "ask for fewer points".to_string(),
+        "mesh" => "use a smaller mesh".to_string(),
+        other => format!("lower {other}"),
+    }
+}
+
 /// An empty vector with room for `len` values of `T`: the one checked
 /// allocation for every buffer sized by user input (points, permutations,
 /// tables). `what` describes the request in the message, e.g.
@@ -189,10 +198,11 @@ pub fn try_vec<T>(
         return Err(Error::param(
             name,
             format!(
-                "{} need {}, over the limit of {} (2^36 bytes) for one call; ask for fewer points",
+                "{} need {}, over the limit of {} (2^36 bytes) for one call; {}",
                 what(),
                 format_bytes(bytes),
-                format_bytes(MAX_ALLOC_BYTES as u128)
+                format_bytes(MAX_ALLOC_BYTES as u128),
+                ask(name)
             ),
         ));
     }
@@ -201,9 +211,10 @@ pub fn try_vec<T>(
         Error::param(
             name,
             format!(
-                "{} need {}, which could not be allocated; ask for fewer points",
+                "{} need {}, which could not be allocated; {}",
                 what(),
-                format_bytes(bytes)
+                format_bytes(bytes),
+                ask(name)
             ),
         )
     })?;
@@ -259,9 +270,10 @@ fn zeroed_vec(
         Error::param(
             name,
             format!(
-                "{} need {}, which could not be allocated; ask for fewer points",
+                "{} need {}, which could not be allocated; {}",
                 what(),
-                format_bytes(bytes)
+                format_bytes(bytes),
+                ask(name)
             ),
         )
     };

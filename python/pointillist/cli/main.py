@@ -505,7 +505,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="distances on the torus (default) or in the cube",
     )
     p.add_argument("--base", type=int, default=2, help="base of the t-value (default 2)")
-    p.add_argument("--resolution", type=int, default=256, help="spectrum frequencies per axis (default 256)")
+    p.add_argument(
+        "--resolution",
+        type=int,
+        default=None,
+        help="spectrum frequencies per axis (default 256 in 1-D and 2-D, 2**(18 // d) beyond: 64 in 3-D)",
+    )
     p.add_argument("--tolerance", type=float, default=1e-10, help="spectrum NUFFT accuracy (default 1e-10)")
     p.add_argument("--r-max", type=float, default=None, help="PCF largest radius (default 2.5 n^(-1/d))")
     p.add_argument("--bins", type=int, default=None, help="PCF bins (default 100)")

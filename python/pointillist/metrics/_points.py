@@ -31,6 +31,8 @@ def as_sets(x: Union[Any, Sequence[Any]]) -> List[np.ndarray]:
         return [as_points(s) for s in x]
     arr = np.asarray(x)
     if arr.ndim == 3:
+        if arr.shape[0] == 0:
+            raise ParameterError(f"invalid points: a stack of shape {arr.shape} holds no point set; need at least one")
         return [as_points(s) for s in arr]
     return [as_points(arr)]
 

@@ -21,7 +21,7 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Sequence, Union
+from typing import Any, Optional, Sequence, Union
 
 import numpy as np
 
@@ -59,16 +59,22 @@ class RadialProfile:
 def power_spectrum(
     x: Union[Any, Sequence[Any]],
     *,
-    resolution: int = 256,
+    resolution: Optional[int] = None,
     tolerance: float = 1e-10,
     method: str = "nufft",
 ) -> Spectrum:
     """The periodogram of a point set, or the mean over a list of sets.
 
+    ``resolution`` K frequencies per axis (K^d in all); by default 256 in 1-D
+    and 2-D, and ``2**(18 // d)`` beyond (64 in 3-D, 16 in 4-D, 8 in 5-D and
+    6-D), so that the default grid stays near 2^18 frequencies: 256 in 3-D
+    would hold 2^24 and the NUFFT's oversampled grid 2 GiB.
     ``method="direct"`` sums exactly in O(n K^d) (for checking).
     """
     sets = as_sets(x)
     dim = sets[0].shape[1]
+    if resolution is None:
+        resolution = 256 if dim <= 2 else max(2, 2 ** (18 // dim))
     k = as_int("resolution", resolution, 2, 1 << 20)
     flat = _core.power_spectrum(sets, k, method, float(tolerance))
     power = flat.reshape((k,) * dim)

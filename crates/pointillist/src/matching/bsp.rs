@@ -48,6 +48,22 @@ pub struct Matching {
     pub cost: f64,
 }
 
+/// The most BSP trees one call builds: each costs O(n log n) and keeps an
+/// O(n) plan, and beyond a few dozen the matching no longer improves.
+pub const MAX_TREES: usize = 65_536;
+
+/// Refuses 0 trees or more than [`MAX_TREES`] (2^31 trees once aborted the
+/// process allocating their plans; found by `tests/test_fuzz.py`).
+pub(super) fn check_trees(trees: usize) -> Result<(), Error> {
+    if trees == 0 || trees > MAX_TREES {
+        return Err(Error::param(
+            "trees",
+            format!("{trees} is outside 1..={MAX_TREES}; at least one tree is needed, and a few dozen are plenty"),
+        ));
+    }
+    Ok(())
+}
+
 /// Options of [`bsp_matching`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BspOptions {
@@ -615,9 +631,7 @@ fn validate(x: &[f64], y: &[f64], dim: usize, opts: &BspOptions) -> Result<usize
             "coordinates must be finite (found NaN or inf)",
         ));
     }
-    if opts.trees == 0 {
-        return Err(Error::param("trees", "at least one tree is needed"));
-    }
+    check_trees(opts.trees)?;
     let n = x.len() / dim;
     if n > u32::MAX as usize {
         return Err(Error::param("x", format!("{n} points exceed 2^32 - 1")));
@@ -632,8 +646,8 @@ fn validate(x: &[f64], y: &[f64], dim: usize, opts: &BspOptions) -> Result<usize
 /// guided merges, then the 2-swaps).
 ///
 /// # Errors
-/// Mismatched or empty clouds, dim 0, non-finite coordinates, 0 trees,
-/// more than 2^32 − 1 points, or [`Error::Cancelled`].
+/// Mismatched or empty clouds, dim 0, non-finite coordinates, trees outside
+/// 1..=[`MAX_TREES`], more than 2^32 − 1 points, or [`Error::Cancelled`].
 pub fn bsp_matching(
     x: &[f64],
     y: &[f64],

@@ -247,9 +247,7 @@ pub fn bsp_partial_matching(
             format!("a partial matching maps the smaller cloud into the larger: x has {n} points, y {m}"),
         ));
     }
-    if trees == 0 {
-        return Err(Error::param("trees", "at least one tree is needed"));
-    }
+    super::bsp::check_trees(trees)?;
     let plans: Vec<Vec<u32>> = (0..trees)
         .into_par_iter()
         .map(|t| partial_tree(x, y, dim, seed.derive(Stream::Replicate, t as u64), cancel))
@@ -485,9 +483,7 @@ pub fn bsp_transport_plan(
             format!("the two measures need equal total mass: {sa} and {sb}"),
         ));
     }
-    if trees == 0 {
-        return Err(Error::param("trees", "at least one tree is needed"));
-    }
+    super::bsp::check_trees(trees)?;
     let f = sa / sb;
     let mu: Vec<(u32, f64)> = (0..n)
         .filter(|&i| a[i] > 0.0)

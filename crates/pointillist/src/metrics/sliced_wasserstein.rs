@@ -11,6 +11,7 @@
 //! - the unit ball B^d: the Radon marginal `∝ (1 − t²)^((d−1)/2)` (any d);
 //! - the unit sphere S^{d−1} ⊂ R^d: `∝ (1 − t²)^((d−3)/2)` (d ≥ 2).
 
+use crate::cancel::Cancel;
 use crate::error::Error;
 use crate::ot::ball::BallMarginal;
 use crate::seed::{next_f64, Seed, Stream};
@@ -263,18 +264,40 @@ pub(crate) fn random_directions(d: usize, count: usize, seed: Seed) -> Vec<f64> 
     out
 }
 
+/// The most directions of [`sliced_wasserstein2`]: its Monte Carlo error
+/// falls as 1/√L, so 2^24 directions are far past any use, and each costs
+/// an O(n log n) sort (2^31 once aborted the process; found by
+/// `tests/test_fuzz.py`).
+pub const MAX_DIRECTIONS: usize = 1 << 24;
+
 /// The squared sliced Wasserstein-2 distance of `points` (row-major, `dim`
 /// coordinates) to the uniform `target`, over `directions` seeded directions.
 ///
 /// # Errors
 /// No points, dim 0, a cube of more than 10 dimensions, a sphere in R^1,
-/// zero directions, or non-finite coordinates.
+/// directions outside 1..=[`MAX_DIRECTIONS`] or × dim over the memory
+/// limit, or non-finite coordinates.
 pub fn sliced_wasserstein2(
     points: &[f64],
     dim: usize,
     target: SwTarget,
     directions: usize,
     seed: Seed,
+) -> Result<f64, Error> {
+    sliced_wasserstein2_with(points, dim, target, directions, seed, Cancel::NEVER)
+}
+
+/// [`sliced_wasserstein2`] that stops early (per direction) when `cancel` is set.
+///
+/// # Errors
+/// As [`sliced_wasserstein2`], and [`Error::Cancelled`].
+pub fn sliced_wasserstein2_with(
+    points: &[f64],
+    dim: usize,
+    target: SwTarget,
+    directions: usize,
+    seed: Seed,
+    cancel: Cancel<'_>,
 ) -> Result<f64, Error> {
     if dim == 0 || points.is_empty() || !points.len().is_multiple_of(dim) {
         return Err(Error::param(
@@ -291,8 +314,11 @@ pub fn sliced_wasserstein2(
             "coordinates must be finite (found NaN or inf)",
         ));
     }
-    if directions == 0 {
-        return Err(Error::param("directions", "must be at least 1"));
+    if directions == 0 || directions > MAX_DIRECTIONS {
+        return Err(Error::param(
+            "directions",
+            format!("{directions} is outside 1..={MAX_DIRECTIONS}"),
+        ));
     }
     if target == SwTarget::Cube && dim > 10 {
         return Err(Error::param(
@@ -304,6 +330,14 @@ pub fn sliced_wasserstein2(
         return Err(Error::param("dim", "the sphere needs dim >= 2 (ambient)"));
     }
     let n = points.len() / dim;
+    // The directions are held at once: checked before they are built (2^31
+    // directions once aborted the process; found by tests/test_fuzz.py).
+    let len = directions.checked_mul(dim).unwrap_or(usize::MAX);
+    crate::sampler::try_vec::<f64>(
+        "directions",
+        &|| format!("{directions} directions in {dim} dimensions"),
+        len,
+    )?;
     let dirs = random_directions(dim, directions, seed);
     let us = move || (0..n).map(move |i| (i as f64 + 0.5) / n as f64);
     let isotropic: Option<Vec<f64>> = match target {
@@ -320,6 +354,9 @@ pub fn sliced_wasserstein2(
     let per: Vec<f64> = dirs
         .par_chunks_exact(dim)
         .map(|th| {
+            if cancel.is_set() {
+                return 0.0;
+            }
             let mut proj: Vec<f64> = points
                 .chunks_exact(dim)
                 .map(|p| p.iter().zip(th).map(|(a, b)| a * b).sum())
@@ -336,6 +373,7 @@ pub fn sliced_wasserstein2(
                 / n as f64
         })
         .collect();
+    cancel.check()?;
     Ok(per.iter().sum::<f64>() / directions as f64)
 }
 

@@ -413,14 +413,17 @@ pub fn star_upper_bound_bracketing(
         let bx = heap.pop().unwrap_or_else(|| unreachable!());
         kept -= bx.rel.len();
         splits += 1;
-        // The axis whose halving removes the most of vol(b) − vol(a).
+        // The axis whose halving removes the most of vol(b) − vol(a): the
+        // largest (b_k − a_k) Π_{i≠k} b_i = vol(b) (1 − a_k / b_k), so the
+        // smallest a_k / b_k (b_k > 0: b only halves towards a ≥ 0). O(d)
+        // a split; the product form was O(d²), 0.7 ms a split in 1000-D,
+        // and underflowed to ties in high dimension.
         let mut j = 0;
-        let mut gain = f64::NEG_INFINITY;
+        let mut ratio = f64::INFINITY;
         for k in 0..d {
-            let rest: f64 = (0..d).filter(|&i| i != k).map(|i| bx.b[i]).product();
-            let g = (bx.b[k] - bx.a[k]) * rest;
-            if g > gain {
-                gain = g;
+            let r = bx.a[k] / bx.b[k];
+            if r < ratio {
+                ratio = r;
                 j = k;
             }
         }

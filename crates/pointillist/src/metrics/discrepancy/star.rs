@@ -259,10 +259,49 @@ pub fn star_exact_method(
             let (up, low) = last_one(&v, 1.0, 1.0, nf);
             up.max(low)
         }
-        _ => rec(&pts, 0, d, 1.0, 1.0, nf, true, cancel),
+        _ if d <= SHALLOW_DIM => rec(&pts, 0, d, 1.0, 1.0, nf, true, cancel),
+        _ => deep(d, || rec(&pts, 0, d, 1.0, 1.0, nf, false, cancel))?,
     };
     cancel.check()?;
     Ok(v)
+}
+
+/// Dimensions up to which the enumeration, which recurses once per
+/// coordinate (a few hundred bytes of stack a level), runs on rayon's
+/// threads; deeper ones run on a thread of their own with a stack sized for
+/// them (one point in 20,000-D overflowed a worker's 2 MiB stack: found by
+/// `tests/test_fuzz.py`).
+const SHALLOW_DIM: usize = 512;
+
+/// The most coordinates the enumeration takes (a 1 GiB stack at most).
+pub const ENUM_MAX_DIM: usize = 1 << 20;
+
+/// Runs `f` on a scoped thread with room for a recursion `d` levels deep.
+fn deep<T: Send>(d: usize, f: impl FnOnce() -> T + Send) -> Result<T, Error> {
+    if d > ENUM_MAX_DIM {
+        return Err(Error::param(
+            "points",
+            format!("the exact enumeration recurses once per coordinate and takes at most {ENUM_MAX_DIM} dimensions, got {d}; use the bounds (lower/upper) instead"),
+        ));
+    }
+    let stack = (4usize << 20) + d * 1024;
+    std::thread::scope(|s| {
+        let worker = std::thread::Builder::new()
+            .stack_size(stack)
+            .spawn_scoped(s, f)
+            .map_err(|e| {
+                Error::param(
+                    "points",
+                    format!("a thread with a {stack}-byte stack for {d} dimensions could not start ({e}); use the bounds instead"),
+                )
+            })?;
+        worker.join().map_err(|_| {
+            Error::param(
+                "points",
+                format!("the enumeration in {d} dimensions failed"),
+            )
+        })
+    })
 }
 
 /// Recursion over coordinates `c..d` of the subset `pts`, with the box volume
@@ -325,6 +364,13 @@ fn rec_sided(
 ) -> f64 {
     if cancel.is_set() {
         return 0.0;
+    }
+    if pts.is_empty() {
+        // No point in the box: its best upper value is the whole remaining
+        // volume (every later ξ = 1), exactly what the recursion returns,
+        // and no lower value. Without this shortcut the empty prefixes of
+        // every level recursed to the last coordinate: O(d²) for one point.
+        return if upper { scale } else { 0.0 };
     }
     if d - c == 2 {
         let (s_up, s_low) = if upper {
