@@ -332,7 +332,7 @@ pub fn sliced_wasserstein2_with(
     let n = points.len() / dim;
     // The directions are held at once: checked before they are built (2^31
     // directions once aborted the process; found by tests/test_fuzz.py).
-    let len = directions.checked_mul(dim).unwrap_or(usize::MAX);
+    let len = directions.saturating_mul(dim);
     crate::sampler::try_vec::<f64>(
         "directions",
         &|| format!("{directions} directions in {dim} dimensions"),
