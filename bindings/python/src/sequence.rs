@@ -4,9 +4,11 @@
 use crate::args::Int;
 use crate::arrays::points_to_numpy;
 use crate::detach::run;
-use numpy::PyUntypedArrayMethods;
 use numpy::{PyArray2, PyReadonlyArray3};
-use pointillist::sampler::{base_arg, dim_arg, non_negative, window, Sampler, Sequence};
+use numpy::{PyArrayMethods, PyUntypedArrayMethods};
+use pointillist::sampler::{
+    base_arg, check_window_alloc, dim_arg, non_negative, Sampler, Sequence,
+};
 use pointillist::sequence::select;
 use pointillist::Error;
 use pyo3::prelude::*;
@@ -15,18 +17,34 @@ pub(crate) fn count_arg(n: i128) -> Result<usize, Error> {
     pointillist::args::count("n", n)
 }
 
-/// Builds a sequence and fills points `start..start + n` without the GIL.
+/// Builds a sequence and fills points `start..start + n` without the GIL,
+/// straight into a NumPy array (its allocator asks the kernel for huge
+/// pages on large arrays: a 32 MiB output takes 16 page faults instead of
+/// 8,192, which cost more than the fill).
 fn sequence_window<'py>(
     py: Python<'py>,
     start: i128,
     n: i128,
     build: impl Send + FnOnce() -> Result<Box<dyn Sequence>, Error>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = run(py, || {
+    let (seq, start, n) = run(py, || {
         let start = non_negative("start", start)?;
-        window(&*build()?, start, count_arg(n)?)
+        let seq = build()?;
+        let n = count_arg(n)?;
+        check_window_alloc(&*seq, start, n)?;
+        Ok((seq, start, n))
     })?;
-    points_to_numpy(py, p)
+    let dim = seq.dim();
+    let arr = PyArray2::<f64>::zeros(py, [n, dim], false);
+    {
+        // SAFETY: `arr` was just created here and no other reference to
+        // its data exists while this borrow lives; a new array is contiguous.
+        let out = unsafe { arr.as_slice_mut() }.map_err(|e| {
+            crate::errors::ParameterError::new_err(format!("internal array error: {e}"))
+        })?;
+        run(py, || seq.fill(start, out))?;
+    }
+    Ok(arr)
 }
 
 /// Builds a whole-set sampler and draws `n` points without the GIL.

@@ -102,6 +102,29 @@ pub fn check_window<S: Sequence + ?Sized>(
 /// buffer is over [`MAX_ALLOC_BYTES`] or cannot be allocated ([`alloc_points`]).
 pub fn window<S: Sequence + ?Sized>(seq: &S, start: u64, n: usize) -> Result<PointSet, Error> {
     let dim = seq.dim();
+    check_window_alloc(seq, start, n)?;
+    let mut data = alloc_points(n, dim)?;
+    seq.fill(start, &mut data)?;
+    Ok(PointSet {
+        data,
+        dim,
+        domain: seq.domain(),
+    })
+}
+
+/// The checks of [`window`] before it allocates: points `start..start + n`
+/// exist, and their `n × dim` buffer is within [`MAX_ALLOC_BYTES`]. For
+/// callers that allocate the output themselves (the Python bindings fill
+/// a NumPy array in place) and then call [`Sequence::fill`].
+///
+/// # Errors
+/// [`Error::Capacity`] or [`Error::Parameter`], as [`window`].
+pub fn check_window_alloc<S: Sequence + ?Sized>(
+    seq: &S,
+    start: u64,
+    n: usize,
+) -> Result<(), Error> {
+    let dim = seq.dim();
     let end = start.saturating_add(n as u64);
     if end > seq.max_points() || start.checked_add(n as u64).is_none() {
         return Err(Error::Capacity {
@@ -111,13 +134,20 @@ pub fn window<S: Sequence + ?Sized>(seq: &S, start: u64, n: usize) -> Result<Poi
             max: seq.max_points(),
         });
     }
-    let mut data = alloc_points(n, dim)?;
-    seq.fill(start, &mut data)?;
-    Ok(PointSet {
-        data,
-        dim,
-        domain: seq.domain(),
-    })
+    let what = || format!("n = {n} points of dim {dim}");
+    let bytes = n as u128 * dim as u128 * std::mem::size_of::<f64>() as u128;
+    if n.checked_mul(dim).is_none() || bytes > MAX_ALLOC_BYTES as u128 {
+        return Err(Error::param(
+            "n",
+            format!(
+                "{} need {}, over the limit of {} (2^36 bytes) for one call; ask for fewer points",
+                what(),
+                format_bytes(bytes),
+                format_bytes(MAX_ALLOC_BYTES as u128)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Largest buffer, in bytes, that one call allocates for a size the user

@@ -44,6 +44,35 @@ const LANES: usize = 16;
 const SHUFFLE_TABLE_MIN_POINTS: usize = 256;
 /// Shuffled fills in more dimensions evaluate each point (tables would pass 8 MiB).
 const SHUFFLE_TABLE_MAX_DIM: usize = 2048;
+/// Points per aligned block of the unscrambled block fill.
+const BLOCK: usize = 16;
+/// Largest dimension of the unscrambled block fill (its tables take
+/// 33 · [`BLOCK`] · dim words: 33 KiB at dim 16).
+const BLOCK_MAX_DIM: usize = 16;
+
+/// `x · 2^-32` for a 32-bit digit word, exactly (as `x as f64 * 2^-32`):
+/// the word goes into the mantissa of 1 + x·2^-32, and 1 is subtracted.
+/// Two integer operations and one subtraction, in every SIMD width.
+#[inline(always)]
+fn unit_from_word(x: u32) -> f64 {
+    f64::from_bits(0x3FF0_0000_0000_0000 | ((x as u64) << 20)) - 1.0
+}
+
+/// Tables of the unscrambled block fill, in row-major `BLOCK × dim` words.
+///
+/// Digital constructions are linear: for a block start `base` (a multiple
+/// of [`BLOCK`]) and `p < BLOCK`, the natural index of `base + p` is that of
+/// `base` XOR that of `p` (natural order: disjoint bits; Gray order:
+/// g(base | p) = g(base) ⊕ g(p)), so point `base + p` is
+/// `X(base) ⊕ tile[p]`. Consecutive blocks differ by
+/// `tile[BLOCK − 1] ⊕ step[t]`, t = tz(next base).
+struct BlockTables {
+    /// `tile[p·dim + a]`: coordinate a of the in-block offset p.
+    tile: Vec<u32>,
+    /// `next[t·BLOCK·dim + p·dim + a] = tile[(BLOCK−1)·dim + a] ⊕ steps[t·dim + a]`,
+    /// repeated for every p so that one block's update is one XOR per word.
+    next: Vec<u32>,
+}
 
 /// A base-2 digital net or sequence with a scrambler `S`.
 ///
@@ -341,6 +370,183 @@ impl<S: BinaryScrambler> DigitalNetB2<S> {
         Ok(steps)
     }
 
+    /// The tables of the unscrambled block fill (see [`BlockTables`]).
+    fn block_tables(&self, steps: &[u32]) -> Result<BlockTables, Error> {
+        let dim = self.dim;
+        let w = BLOCK * dim;
+        let what = || format!("block tables of dim {dim}");
+        let mut tile: Vec<u32> = try_vec("dim", &what, w)?;
+        for p in 0..BLOCK as u32 {
+            let rel = match self.order {
+                Order::Natural => p,
+                Order::Gray => p ^ (p >> 1),
+            };
+            tile.extend((0..dim).map(|a| self.raw(a, rel)));
+        }
+        let last = &tile[(BLOCK - 1) * dim..];
+        let mut next: Vec<u32> = try_vec("dim", &what, 32 * w)?;
+        for t in 0..32 {
+            let step = &steps[t * dim..(t + 1) * dim];
+            for _ in 0..BLOCK {
+                next.extend(last.iter().zip(step).map(|(&l, &s)| l ^ s));
+            }
+        }
+        Ok(BlockTables { tile, next })
+    }
+
+    /// Unscrambled fill in aligned blocks of [`BLOCK`] points: each block
+    /// is one XOR of the block state with the tile per word, then the
+    /// exact word-to-float conversion, so the loop is over `BLOCK · dim`
+    /// contiguous words whatever `dim` is. The unaligned head and the tail
+    /// of the chunk go through [`Self::fill_chunk`].
+    #[inline(always)]
+    fn fill_blocks(
+        &self,
+        steps: &[u32],
+        bt: &BlockTables,
+        first: u64,
+        chunk: &mut [f64],
+        state: &mut [u32],
+        xrep: &mut [u32],
+    ) {
+        let dim = self.dim;
+        let w = BLOCK * dim;
+        let n = chunk.len() / dim;
+        let head = ((BLOCK - (first % BLOCK as u64) as usize) % BLOCK).min(n);
+        let (head_rows, rest) = chunk.split_at_mut(head * dim);
+        if head > 0 {
+            self.fill_chunk(steps, first, head_rows, state);
+        }
+        let base0 = first + head as u64;
+        let blocks = rest.len() / w;
+        let (body, tail) = rest.split_at_mut(blocks * w);
+        if blocks > 0 {
+            let i0 = self.natural_index(base0);
+            for a in 0..dim {
+                let x = self.raw(a, i0);
+                for p in 0..BLOCK {
+                    xrep[p * dim + a] = x;
+                }
+            }
+            for (b, out) in body.chunks_exact_mut(w).enumerate() {
+                if b > 0 {
+                    // base0 + 16·b < 2^32 (the window was checked), and ≥ 16.
+                    let t = ((base0 + (b * BLOCK) as u64) as u32).trailing_zeros() as usize;
+                    for (x, &d) in xrep.iter_mut().zip(&bt.next[t * w..(t + 1) * w]) {
+                        *x ^= d;
+                    }
+                }
+                for ((o, &x), &c) in out.iter_mut().zip(xrep.iter()).zip(&bt.tile) {
+                    *o = unit_from_word(x ^ c);
+                }
+            }
+        }
+        if !tail.is_empty() {
+            self.fill_chunk(steps, base0 + (blocks * BLOCK) as u64, tail, state);
+        }
+    }
+
+    /// [`Self::fill_blocks`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn fill_blocks_avx2(
+        &self,
+        steps: &[u32],
+        bt: &BlockTables,
+        first: u64,
+        chunk: &mut [f64],
+        state: &mut [u32],
+        xrep: &mut [u32],
+    ) {
+        self.fill_blocks(steps, bt, first, chunk, state, xrep);
+    }
+
+    /// [`Self::fill_blocks`] compiled for AVX-512.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512 F/BW/VL and GFNI.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512bw,avx512vl,gfni")]
+    unsafe fn fill_blocks_avx512(
+        &self,
+        steps: &[u32],
+        bt: &BlockTables,
+        first: u64,
+        chunk: &mut [f64],
+        state: &mut [u32],
+        xrep: &mut [u32],
+    ) {
+        self.fill_blocks(steps, bt, first, chunk, state, xrep);
+    }
+
+    /// Runs the widest compiled [`Self::fill_blocks`] this CPU supports;
+    /// `portable` forces the generic build (tests).
+    #[allow(clippy::too_many_arguments)]
+    fn fill_blocks_dispatch(
+        &self,
+        steps: &[u32],
+        bt: &BlockTables,
+        first: u64,
+        chunk: &mut [f64],
+        state: &mut [u32],
+        xrep: &mut [u32],
+        portable: bool,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if !portable && has_avx512_gfni() {
+            // SAFETY: the features were detected at run time.
+            unsafe { self.fill_blocks_avx512(steps, bt, first, chunk, state, xrep) };
+            return;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if !portable && std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: AVX2 was detected at run time.
+            unsafe { self.fill_blocks_avx2(steps, bt, first, chunk, state, xrep) };
+            return;
+        }
+        let _ = portable;
+        self.fill_blocks(steps, bt, first, chunk, state, xrep);
+    }
+
+    /// The unshuffled fill; `portable` forces the generic build of the
+    /// block kernel (tests compare it with the dispatched one).
+    fn fill_unshuffled(&self, start: u64, out: &mut [f64], portable: bool) -> Result<(), Error> {
+        let dim = self.dim;
+        let steps = self.step_table()?;
+        if S::IDENTITY && !S::REVERSED && dim <= BLOCK_MAX_DIM {
+            let bt = self.block_tables(&steps)?;
+            out.par_chunks_mut(dim * CHUNK).enumerate().for_each_init(
+                || (vec![0u32; dim], vec![0u32; BLOCK * dim]),
+                |(state, xrep), (c, chunk)| {
+                    let first = start + (c * CHUNK) as u64;
+                    self.fill_blocks_dispatch(&steps, &bt, first, chunk, state, xrep, portable)
+                },
+            );
+            return Ok(());
+        }
+        out.par_chunks_mut(dim * CHUNK).enumerate().for_each_init(
+            || vec![0u32; dim],
+            |state, (c, chunk)| {
+                self.fill_chunk_dispatch(&steps, start + (c * CHUNK) as u64, chunk, state)
+            },
+        );
+        Ok(())
+    }
+
+    /// [`Sequence::fill`] through the portable (non-SIMD) build of the
+    /// unscrambled block kernel, for tests on any CPU.
+    #[cfg(test)]
+    fn fill_portable(&self, start: u64, out: &mut [f64]) -> Result<(), Error> {
+        check_window(self, start, out.len())?;
+        if self.shuffle.is_some() {
+            return self.fill(start, out);
+        }
+        self.fill_unshuffled(start, out, true)
+    }
+
     #[inline(always)]
     fn fill_chunk(&self, steps: &[u32], first: u64, chunk: &mut [f64], state: &mut [u32]) {
         let dim = self.dim;
@@ -475,14 +681,7 @@ impl<S: BinaryScrambler> Sequence for DigitalNetB2<S> {
                 });
             return Ok(());
         }
-        let steps = self.step_table()?;
-        out.par_chunks_mut(dim * CHUNK).enumerate().for_each_init(
-            || vec![0u32; dim],
-            |state, (c, chunk)| {
-                self.fill_chunk_dispatch(&steps, start + (c * CHUNK) as u64, chunk, state)
-            },
-        );
-        Ok(())
+        self.fill_unshuffled(start, out, false)
     }
 }
 
@@ -547,4 +746,67 @@ fn has_avx512_gfni() -> bool {
         && std::arch::is_x86_feature_detected!("avx512bw")
         && std::arch::is_x86_feature_detected!("avx512vl")
         && std::arch::is_x86_feature_detected!("gfni")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scramble::Unscrambled;
+    use crate::sequence::sobol::sobol_columns;
+
+    /// The portable build of the block kernel (what a CPU without AVX2
+    /// runs) and the dispatched one both equal per-point evaluation, at
+    /// every dimension of the block path and past it, in both orders, on
+    /// windows with unaligned starts, odd lengths and block boundaries.
+    #[test]
+    fn unscrambled_block_fill_portable_and_dispatched_equal_points() {
+        for dim in 1..=BLOCK_MAX_DIM + 2 {
+            for order in [Order::Natural, Order::Gray] {
+                let s = DigitalNetB2::from_columns(
+                    "sobol",
+                    sobol_columns(dim).unwrap(),
+                    32,
+                    &Unscrambled,
+                    order,
+                    None,
+                )
+                .unwrap();
+                let windows: [(u64, usize); 7] = [
+                    (0, 1),
+                    (0, 17),
+                    (5, 4096 + 33),
+                    (16, 2 * CHUNK),
+                    (4095, 3 * BLOCK + 1),
+                    ((1 << 31) - 7, 999),
+                    ((1u64 << 32) - 100, 100),
+                ];
+                let mut p = vec![0.0; dim];
+                for (start, n) in windows {
+                    for portable in [true, false] {
+                        let mut out = vec![f64::NAN; n * dim];
+                        if portable {
+                            s.fill_portable(start, &mut out).unwrap();
+                        } else {
+                            s.fill(start, &mut out).unwrap();
+                        }
+                        for i in 0..n {
+                            s.point(start + i as u64, &mut p);
+                            assert_eq!(
+                                &out[i * dim..(i + 1) * dim],
+                                &p[..],
+                                "dim {dim} {order:?} start {start} n {n} point {i} portable {portable}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn unit_from_word_is_exact() {
+        for x in [0u32, 1, 2, 0x8000_0000, u32::MAX, 0x1234_5678, 0xFFFF_0001] {
+            assert_eq!(unit_from_word(x).to_bits(), (x as f64 * INV_2_32).to_bits());
+        }
+    }
 }
