@@ -17,6 +17,46 @@ pub fn to_numpy(py: Python<'_>, data: Vec<f64>, dim: usize) -> PyResult<Bound<'_
     Ok(arr.into_pyarray(py))
 }
 
+/// A new C-ordered `(n, dim)` float64 array of zeros, allocated by NumPy
+/// (which asks the kernel for huge pages on large arrays), for a fill in
+/// place. A refused allocation is the core's allocation error (invalid
+/// `n`, naming the memory), never a panic.
+pub fn zeros_points(py: Python<'_>, n: usize, dim: usize) -> PyResult<Bound<'_, PyArray2<f64>>> {
+    use numpy::npyffi::{npy_intp, PY_ARRAY_API};
+    use numpy::{Element, PyArrayDescrMethods};
+    let fail = || {
+        let bytes = n as u128 * dim as u128 * 8;
+        PyErr::from(crate::errors::CoreError(Error::param(
+            "n",
+            format!(
+                "n = {n} points of dim {dim} need {}, which could not be allocated; ask for fewer points",
+                pointillist::sampler::format_bytes(bytes)
+            ),
+        )))
+    };
+    let (Ok(rows), Ok(cols)) = (npy_intp::try_from(n), npy_intp::try_from(dim)) else {
+        return Err(fail());
+    };
+    let mut dims = [rows, cols];
+    // SAFETY: `dims` holds 2 sizes; PyArray_Zeros steals the new reference
+    // to the descriptor and returns a new reference to a float64 array of
+    // that shape, or null with a Python exception set.
+    unsafe {
+        let ptr = PY_ARRAY_API.PyArray_Zeros(
+            py,
+            2,
+            dims.as_mut_ptr(),
+            f64::get_dtype(py).into_dtype_ptr(),
+            0,
+        );
+        if ptr.is_null() {
+            let _ = PyErr::take(py);
+            return Err(fail());
+        }
+        Ok(Bound::from_owned_ptr(py, ptr).cast_into_unchecked())
+    }
+}
+
 /// Moves a point set into NumPy.
 pub fn points_to_numpy(py: Python<'_>, p: PointSet) -> PyResult<Bound<'_, PyArray2<f64>>> {
     let dim = p.dim;

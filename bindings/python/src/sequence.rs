@@ -35,7 +35,7 @@ fn sequence_window<'py>(
         Ok((seq, start, n))
     })?;
     let dim = seq.dim();
-    let arr = PyArray2::<f64>::zeros(py, [n, dim], false);
+    let arr = crate::arrays::zeros_points(py, n, dim)?;
     {
         // SAFETY: `arr` was just created here and no other reference to
         // its data exists while this borrow lives; a new array is contiguous.

@@ -170,3 +170,76 @@ fn unshuffled_fills_equal_points() {
         );
     }
 }
+
+/// `fill(start, n)` equals `point(start + i)` for the windows the block
+/// fill of unscrambled digital sequences splits differently: n from 1 to
+/// past two parallel chunks (odd, one block ± 1, not powers of two),
+/// starts on and off the 16-point blocks and the 4096-point chunks.
+fn check_windows(seq: &dyn Sequence, label: &str, windows: &[(u64, usize)]) {
+    let dim = seq.dim();
+    let mut p = vec![0.0; dim];
+    for &(start, n) in windows {
+        let n = n.min((seq.max_points() - start) as usize);
+        let mut batch = vec![f64::NAN; n * dim];
+        seq.fill(start, &mut batch).unwrap();
+        for i in 0..n {
+            seq.point(start + i as u64, &mut p);
+            assert_eq!(
+                &batch[i * dim..(i + 1) * dim],
+                &p[..],
+                "{label}: point {} of window start {start}, n {n}",
+                start + i as u64
+            );
+        }
+    }
+}
+
+#[test]
+fn unscrambled_block_fills_equal_points_in_every_dimension() {
+    let windows: &[(u64, usize)] = &[
+        (0, 1),
+        (0, 15),
+        (0, 16),
+        (0, 17),
+        (1, 31),
+        (7, 100),
+        (16, 48),
+        (4090, 13),
+        (4095, 4098),
+        (3, 8195),
+        (1 << 20, 1000),
+        ((1 << 32) - 33, 33),
+    ];
+    for dim in 1..=70 {
+        for order in ["natural", "gray"] {
+            let s = select::sobol(dim, "none", 0, order, false).unwrap();
+            check_windows(&*s, &format!("sobol none {order} dim {dim}"), windows);
+        }
+    }
+    // Other scramblers keep the step loop; nets of 2^m points have short tables.
+    for scramble in select::BINARY_SCRAMBLES {
+        let s = select::sobol(3, scramble, 7, "gray", false).unwrap();
+        check_windows(&*s, &format!("sobol {scramble} gray dim 3"), windows);
+    }
+    let mut rng = Rng(6);
+    for (m, dim) in [(1usize, 2usize), (4, 3), (5, 1), (9, 2), (13, 16)] {
+        let rows = 32;
+        let mut bits = vec![0u8; dim * rows * m];
+        for b in bits.iter_mut() {
+            *b = (rng.next() & 1) as u8;
+        }
+        for order in ["natural", "gray"] {
+            let s = select::digital_net_b2(&bits, dim, rows, m, "none", 0, order, false).unwrap();
+            let max = 1u64 << m;
+            let w: Vec<(u64, usize)> = [(0, max as usize), (1, 17), (max / 2, 33), (max - 1, 1)]
+                .into_iter()
+                .filter(|&(s, _)| s < max)
+                .collect();
+            check_windows(&*s, &format!("net m={m} dim {dim} none {order}"), &w);
+        }
+    }
+    for order in ["natural", "gray"] {
+        let s = select::niederreiter(5, "none", 0, order, false).unwrap();
+        check_windows(&*s, &format!("niederreiter none {order}"), windows);
+    }
+}
