@@ -17,11 +17,15 @@ pub fn to_numpy(py: Python<'_>, data: Vec<f64>, dim: usize) -> PyResult<Bound<'_
     Ok(arr.into_pyarray(py))
 }
 
-/// A new C-ordered `(n, dim)` float64 array of zeros, allocated by NumPy
-/// (which asks the kernel for huge pages on large arrays), for a fill in
-/// place. A refused allocation is the core's allocation error (invalid
+/// A new C-ordered `(n, dim)` float64 array, allocated by NumPy (which
+/// asks the kernel for huge pages on large arrays) and **not initialised**
+/// (`numpy.empty`: a zero fill would cost a pass over the memory, as much
+/// as a fast fill), for [`Sequence::fill`] in place, which writes every
+/// value. A refused allocation is the core's allocation error (invalid
 /// `n`, naming the memory), never a panic.
-pub fn zeros_points(py: Python<'_>, n: usize, dim: usize) -> PyResult<Bound<'_, PyArray2<f64>>> {
+///
+/// [`Sequence::fill`]: pointillist::sampler::Sequence::fill
+pub fn empty_points(py: Python<'_>, n: usize, dim: usize) -> PyResult<Bound<'_, PyArray2<f64>>> {
     use numpy::npyffi::{npy_intp, PY_ARRAY_API};
     use numpy::{Element, PyArrayDescrMethods};
     let fail = || {
@@ -38,11 +42,11 @@ pub fn zeros_points(py: Python<'_>, n: usize, dim: usize) -> PyResult<Bound<'_, 
         return Err(fail());
     };
     let mut dims = [rows, cols];
-    // SAFETY: `dims` holds 2 sizes; PyArray_Zeros steals the new reference
+    // SAFETY: `dims` holds 2 sizes; PyArray_Empty steals the new reference
     // to the descriptor and returns a new reference to a float64 array of
     // that shape, or null with a Python exception set.
     unsafe {
-        let ptr = PY_ARRAY_API.PyArray_Zeros(
+        let ptr = PY_ARRAY_API.PyArray_Empty(
             py,
             2,
             dims.as_mut_ptr(),

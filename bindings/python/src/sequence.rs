@@ -35,10 +35,13 @@ fn sequence_window<'py>(
         Ok((seq, start, n))
     })?;
     let dim = seq.dim();
-    let arr = crate::arrays::zeros_points(py, n, dim)?;
+    let arr = crate::arrays::empty_points(py, n, dim)?;
     {
         // SAFETY: `arr` was just created here and no other reference to
-        // its data exists while this borrow lives; a new array is contiguous.
+        // its data exists while this borrow lives; a new array is
+        // contiguous. Its values are not initialised: `fill` only writes
+        // them (every one, by its contract), and the array reaches Python
+        // only after it returned Ok.
         let out = unsafe { arr.as_slice_mut() }.map_err(|e| {
             crate::errors::ParameterError::new_err(format!("internal array error: {e}"))
         })?;

@@ -35,7 +35,10 @@ pub trait Sequence: Sampler {
     /// Writes points `start..start + out.len() / dim` row-major.
     ///
     /// Overridden for speed by the digital constructions; the override
-    /// matches [`Sequence::point`] bit for bit (tested).
+    /// matches [`Sequence::point`] bit for bit (tested). Every value of
+    /// `out` is written and none is read first (the Python bindings pass
+    /// an uninitialised NumPy array), and so is every value of `point`'s
+    /// `out`.
     ///
     /// # Errors
     /// [`Error::Capacity`] when the window passes `max_points()`,

@@ -24,7 +24,7 @@ impl Rng {
 fn check(seq: &dyn Sequence, label: &str, rng: &mut Rng, windows: usize, max_n: u64) {
     let dim = seq.dim();
     let max = seq.max_points();
-    let mut p = vec![0.0; dim];
+    let mut p = vec![f64::NAN; dim];
     for w in 0..windows {
         let n = 257 + rng.below(max_n - 257) as usize; // above the table thresholds
         let n = n.min(max as usize);
@@ -33,7 +33,8 @@ fn check(seq: &dyn Sequence, label: &str, rng: &mut Rng, windows: usize, max_n: 
             1 => max - n as u64, // the last window
             _ => rng.below(max - n as u64 + 1),
         };
-        let mut batch = vec![0.0; n * dim];
+        // NaN start values: a value `fill` leaves unwritten fails the test.
+        let mut batch = vec![f64::NAN; n * dim];
         seq.fill(start, &mut batch).unwrap();
         for i in 0..n {
             seq.point(start + i as u64, &mut p);
@@ -177,7 +178,7 @@ fn unshuffled_fills_equal_points() {
 /// starts on and off the 16-point blocks and the 4096-point chunks.
 fn check_windows(seq: &dyn Sequence, label: &str, windows: &[(u64, usize)]) {
     let dim = seq.dim();
-    let mut p = vec![0.0; dim];
+    let mut p = vec![f64::NAN; dim];
     for &(start, n) in windows {
         let n = n.min((seq.max_points() - start) as usize);
         let mut batch = vec![f64::NAN; n * dim];
