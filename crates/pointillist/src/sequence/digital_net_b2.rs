@@ -44,11 +44,23 @@ const LANES: usize = 16;
 const SHUFFLE_TABLE_MIN_POINTS: usize = 256;
 /// Shuffled fills in more dimensions evaluate each point (tables would pass 8 MiB).
 const SHUFFLE_TABLE_MAX_DIM: usize = 2048;
-/// Points per aligned block of the unscrambled block fill.
+/// Fewest points per aligned block of the unscrambled block fill.
 const BLOCK: usize = 16;
+/// Words per block the unscrambled block fill aims at: blocks have
+/// `max(BLOCK, 2^⌊log2(BLOCK_WORDS / dim)⌋)` points (128 at dim 1, 64 at
+/// dim 2), so the per-block work is spread over at least 128 words.
+const BLOCK_WORDS: usize = 128;
 /// Largest dimension of the unscrambled block fill (its tables take
 /// 33 · [`BLOCK`] · dim words: 33 KiB at dim 16).
 const BLOCK_MAX_DIM: usize = 16;
+
+/// Points per block of the unscrambled block fill in `dim` dimensions
+/// (a power of two that divides [`CHUNK`]).
+fn block_points(dim: usize) -> usize {
+    let fit = (BLOCK_WORDS / dim.max(1)).max(1);
+    let pow = 1usize << (usize::BITS - 1 - fit.leading_zeros());
+    pow.max(BLOCK)
+}
 
 /// `x · 2^-32` for a 32-bit digit word, exactly (as `x as f64 * 2^-32`):
 /// the word goes into the mantissa of 1 + x·2^-32, and 1 is subtracted.
@@ -58,18 +70,21 @@ fn unit_from_word(x: u32) -> f64 {
     f64::from_bits(0x3FF0_0000_0000_0000 | ((x as u64) << 20)) - 1.0
 }
 
-/// Tables of the unscrambled block fill, in row-major `BLOCK × dim` words.
+/// Tables of the unscrambled block fill, in row-major `points × dim` words
+/// (`points` = [`block_points`], written B below).
 ///
 /// Digital constructions are linear: for a block start `base` (a multiple
-/// of [`BLOCK`]) and `p < BLOCK`, the natural index of `base + p` is that of
+/// of B) and `p < B`, the natural index of `base + p` is that of
 /// `base` XOR that of `p` (natural order: disjoint bits; Gray order:
 /// g(base | p) = g(base) ⊕ g(p)), so point `base + p` is
 /// `X(base) ⊕ tile[p]`. Consecutive blocks differ by
-/// `tile[BLOCK − 1] ⊕ step[t]`, t = tz(next base).
+/// `tile[B − 1] ⊕ step[t]`, t = tz(next base).
 struct BlockTables {
+    /// Points per block, B.
+    points: usize,
     /// `tile[p·dim + a]`: coordinate a of the in-block offset p.
     tile: Vec<u32>,
-    /// `next[t·BLOCK·dim + p·dim + a] = tile[(BLOCK−1)·dim + a] ⊕ steps[t·dim + a]`,
+    /// `next[t·B·dim + p·dim + a] = tile[(B−1)·dim + a] ⊕ steps[t·dim + a]`,
     /// repeated for every p so that one block's update is one XOR per word.
     next: Vec<u32>,
 }
@@ -373,30 +388,31 @@ impl<S: BinaryScrambler> DigitalNetB2<S> {
     /// The tables of the unscrambled block fill (see [`BlockTables`]).
     fn block_tables(&self, steps: &[u32]) -> Result<BlockTables, Error> {
         let dim = self.dim;
-        let w = BLOCK * dim;
+        let points = block_points(dim);
+        let w = points * dim;
         let what = || format!("block tables of dim {dim}");
         let mut tile: Vec<u32> = try_vec("dim", &what, w)?;
-        for p in 0..BLOCK as u32 {
+        for p in 0..points as u32 {
             let rel = match self.order {
                 Order::Natural => p,
                 Order::Gray => p ^ (p >> 1),
             };
             tile.extend((0..dim).map(|a| self.raw(a, rel)));
         }
-        let last = &tile[(BLOCK - 1) * dim..];
+        let last = &tile[(points - 1) * dim..];
         let mut next: Vec<u32> = try_vec("dim", &what, 32 * w)?;
         for t in 0..32 {
             let step = &steps[t * dim..(t + 1) * dim];
-            for _ in 0..BLOCK {
+            for _ in 0..points {
                 next.extend(last.iter().zip(step).map(|(&l, &s)| l ^ s));
             }
         }
-        Ok(BlockTables { tile, next })
+        Ok(BlockTables { points, tile, next })
     }
 
-    /// Unscrambled fill in aligned blocks of [`BLOCK`] points: each block
-    /// is one XOR of the block state with the tile per word, then the
-    /// exact word-to-float conversion, so the loop is over `BLOCK · dim`
+    /// Unscrambled fill in aligned blocks of [`block_points`] points: each
+    /// block is one XOR of the block state with the tile per word, then the
+    /// exact word-to-float conversion, so the loop is over `B · dim`
     /// contiguous words whatever `dim` is. The unaligned head and the tail
     /// of the chunk go through [`Self::fill_chunk`].
     #[inline(always)]
@@ -410,9 +426,10 @@ impl<S: BinaryScrambler> DigitalNetB2<S> {
         xrep: &mut [u32],
     ) {
         let dim = self.dim;
-        let w = BLOCK * dim;
+        let points = bt.points;
+        let w = points * dim;
         let n = chunk.len() / dim;
-        let head = ((BLOCK - (first % BLOCK as u64) as usize) % BLOCK).min(n);
+        let head = ((points - (first % points as u64) as usize) % points).min(n);
         let (head_rows, rest) = chunk.split_at_mut(head * dim);
         if head > 0 {
             self.fill_chunk(steps, first, head_rows, state);
@@ -424,14 +441,14 @@ impl<S: BinaryScrambler> DigitalNetB2<S> {
             let i0 = self.natural_index(base0);
             for a in 0..dim {
                 let x = self.raw(a, i0);
-                for p in 0..BLOCK {
+                for p in 0..points {
                     xrep[p * dim + a] = x;
                 }
             }
             for (b, out) in body.chunks_exact_mut(w).enumerate() {
                 if b > 0 {
-                    // base0 + 16·b < 2^32 (the window was checked), and ≥ 16.
-                    let t = ((base0 + (b * BLOCK) as u64) as u32).trailing_zeros() as usize;
+                    // base0 + B·b < 2^32 (the window was checked), and ≥ B.
+                    let t = ((base0 + (b * points) as u64) as u32).trailing_zeros() as usize;
                     for (x, &d) in xrep.iter_mut().zip(&bt.next[t * w..(t + 1) * w]) {
                         *x ^= d;
                     }
@@ -442,7 +459,7 @@ impl<S: BinaryScrambler> DigitalNetB2<S> {
             }
         }
         if !tail.is_empty() {
-            self.fill_chunk(steps, base0 + (blocks * BLOCK) as u64, tail, state);
+            self.fill_chunk(steps, base0 + (blocks * points) as u64, tail, state);
         }
     }
 
@@ -519,7 +536,7 @@ impl<S: BinaryScrambler> DigitalNetB2<S> {
         if S::IDENTITY && !S::REVERSED && dim <= BLOCK_MAX_DIM {
             let bt = self.block_tables(&steps)?;
             out.par_chunks_mut(dim * CHUNK).enumerate().for_each_init(
-                || (vec![0u32; dim], vec![0u32; BLOCK * dim]),
+                || (vec![0u32; dim], vec![0u32; bt.points * dim]),
                 |(state, xrep), (c, chunk)| {
                     let first = start + (c * CHUNK) as u64;
                     self.fill_blocks_dispatch(&steps, &bt, first, chunk, state, xrep, portable)
@@ -771,12 +788,14 @@ mod tests {
                     None,
                 )
                 .unwrap();
-                let windows: [(u64, usize); 7] = [
+                let windows: [(u64, usize); 9] = [
                     (0, 1),
                     (0, 17),
                     (5, 4096 + 33),
                     (16, 2 * CHUNK),
                     (4095, 3 * BLOCK + 1),
+                    (64, 3 * block_points(dim) - 1),
+                    (127, 2 * block_points(dim) + 1),
                     ((1 << 31) - 7, 999),
                     ((1u64 << 32) - 100, 100),
                 ];
@@ -801,6 +820,22 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn block_points_are_powers_of_two_dividing_chunks() {
+        for dim in 1..=BLOCK_MAX_DIM {
+            let p = block_points(dim);
+            assert!(
+                p.is_power_of_two() && p >= BLOCK && CHUNK % p == 0,
+                "dim {dim}: {p}"
+            );
+            assert!(p * dim <= BLOCK_WORDS.max(BLOCK * dim), "dim {dim}: {p}");
+        }
+        assert_eq!(
+            (block_points(1), block_points(2), block_points(3)),
+            (128, 64, 32)
+        );
     }
 
     #[test]
