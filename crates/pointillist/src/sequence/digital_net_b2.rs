@@ -827,7 +827,7 @@ mod tests {
         for dim in 1..=BLOCK_MAX_DIM {
             let p = block_points(dim);
             assert!(
-                p.is_power_of_two() && p >= BLOCK && CHUNK % p == 0,
+                p.is_power_of_two() && p >= BLOCK && CHUNK.is_multiple_of(p),
                 "dim {dim}: {p}"
             );
             assert!(p * dim <= BLOCK_WORDS.max(BLOCK * dim), "dim {dim}: {p}");
