@@ -24,6 +24,7 @@ triangle, barycentric coordinates and normal of every point.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import sys
 from typing import Any, Callable, ClassVar, Dict, List, Literal, NamedTuple, Optional, Tuple, Union
@@ -268,7 +269,14 @@ def icosphere(subdivisions: int = 3, radius: float = 1.0) -> Mesh:
     faces = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2]]
     faces += [[10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5]]
     faces += [[2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]]
-    verts = [np.array(x, float) / np.linalg.norm(x) for x in v]
+    # Norms by IEEE arithmetic in a fixed order, not np.linalg.norm: its BLAS
+    # dot rounds differently across NumPy/OpenBLAS builds (the golden mesh
+    # cases moved in their last digits with NumPy 2.4).
+    def unit(x: Any) -> np.ndarray:
+        a = np.array(x, float)
+        return a / math.sqrt(float(a[0]) * float(a[0]) + float(a[1]) * float(a[1]) + float(a[2]) * float(a[2]))
+
+    verts = [unit(x) for x in v]
     f = np.array(faces, np.int64)
     for _ in range(k):
         cache: Dict[Tuple[int, int], int] = {}
@@ -276,8 +284,7 @@ def icosphere(subdivisions: int = 3, radius: float = 1.0) -> Mesh:
         def mid(a: int, b: int) -> int:
             key = (min(a, b), max(a, b))
             if key not in cache:
-                m = verts[a] + verts[b]
-                verts.append(m / np.linalg.norm(m))
+                verts.append(unit(verts[a] + verts[b]))
                 cache[key] = len(verts) - 1
             return cache[key]
 
