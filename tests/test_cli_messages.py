@@ -87,7 +87,11 @@ def test_ctrl_c_is_one_line_and_exit_130(tmp_path):
         cwd=tmp_path,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
-    time.sleep(1.0)
+    # 3 s: past the imports even on a loaded machine (a signal during
+    # `import numpy` is the interpreter's, not the CLI's; Lloyd on 200,000
+    # points runs far longer).
+    time.sleep(3.0)
+    assert p.poll() is None, "lloyd finished within 3 s: raise n"
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)
     assert p.returncode == 130, err
