@@ -1,4 +1,6 @@
-//! Progressive multi-jittered (0,2) sequences: pmj02 and pmj02bn.
+//! Progressive multi-jittered (0,2) sequences: pmj02, and Christensen et
+//! al.'s best-candidate variant (`pmj02_candidates`; the registry's
+//! `pmj02bn` is the optimised Owen tree of [`super::pmj02bn`]).
 //!
 //! Christensen, Kensler, Kilpatrick 2018, "Progressive Multi-Jittered Sample
 //! Sequences", Computer Graphics Forum 37(4), §5 (pmj02) and §6 (blue-noise
@@ -13,8 +15,8 @@
 //! (the balancing of Helmer, Christensen, Kensler 2021, §4), so that aligned
 //! blocks of 2^k points are (0, k, 2)-nets too, not only prefixes.
 //!
-//! pmj02bn draws `candidates` valid positions per point and keeps the one
-//! farthest (on the torus) from the points already placed.
+//! The candidate variant draws `candidates` valid positions per point and
+//! keeps the one farthest (on the torus) from the points already placed.
 //!
 //! The sequence is generated in index order and the n points of `sample(n)`
 //! are a prefix of those of any larger n with the same seed.
@@ -26,7 +28,8 @@ use crate::sampler::{Sampler, ONE_MINUS_EPSILON};
 use crate::seed::{next_below, next_f64, Seed, Stream};
 use rand_pcg::Pcg64Mcg;
 
-/// pmj02 (`candidates = 1`) or pmj02bn (`candidates > 1`, 10 in the paper).
+/// pmj02 (`candidates = 1`) or its best-candidate variant (`candidates > 1`,
+/// 10 in the paper; named `pmj02_candidates`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Pmj02 {
     seed: Seed,
@@ -37,7 +40,7 @@ pub struct Pmj02 {
 pub const PMJ_MAX_POINTS: usize = 1 << 24;
 
 impl Pmj02 {
-    /// pmj02 with `candidates = 1`; pmj02bn with more (1..=64).
+    /// pmj02 with `candidates = 1`; the best-candidate variant with more (1..=64).
     ///
     /// # Errors
     /// `candidates` outside 1..=64.
@@ -213,7 +216,9 @@ impl Sampler for Pmj02 {
         if self.candidates == 1 {
             "pmj02"
         } else {
-            "pmj02bn"
+            // Not "pmj02bn": that registry name is the optimised Owen tree
+            // of `pmj02bn.rs`; this is Christensen et al.'s candidate method.
+            "pmj02_candidates"
         }
     }
     fn sample(&self, n: usize) -> Result<PointSet, Error> {
