@@ -107,6 +107,26 @@ fn memory_models_bound_the_peak_and_refuse_over_the_limit() {
             p.sample(100_000).unwrap();
         },
     );
+    // The parallel method (issue 19): its grids, per-slab lists and the fit.
+    for (d, n) in [(2usize, 100_000usize), (3, 30_000)] {
+        let p = PoissonDisk::new(
+            d,
+            PoissonRadius::Auto,
+            PoissonMethod::Parallel,
+            30,
+            1000,
+            true,
+            Seed(1),
+        )
+        .unwrap();
+        check(
+            &format!("poisson_disk parallel {d}D n={n}"),
+            p.memory_bytes(n).unwrap(),
+            || {
+                p.sample(n).unwrap();
+            },
+        );
+    }
     let lloyd = Lloyd::new(2, 0.0, Seed(1)).unwrap();
     check("lloyd n=50000", Lloyd::memory_bytes(50_000), || {
         lloyd.sample(50_000).unwrap();

@@ -48,8 +48,8 @@ pub use pmj02bn::{
     Pmj02bn, PMJ02BN_DEPTH, PMJ02BN_DESIGN_POINTS, PMJ02BN_ITERATIONS, PMJ02BN_SIGMA,
 };
 pub use poisson_disk::{
-    PoissonDisk, PoissonMethod, PoissonRadius, PARALLEL_AUTO_START_RHO, POISSON_AUTO_START_RHO,
-    POISSON_MAX_CELLS,
+    PoissonDisk, PoissonMethod, PoissonRadius, BRIDSON_AUTO_START_RHO_2D, PARALLEL_AUTO_START_RHO,
+    POISSON_AUTO_START_RHO, POISSON_MAX_CELLS,
 };
 pub use rank1_lattice::{fibonacci_numbers, FibonacciLattice, Rank1Lattice};
 pub use sample_elimination::SampleElimination;

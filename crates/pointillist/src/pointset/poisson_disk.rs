@@ -64,7 +64,8 @@ pub enum PoissonRadius {
     /// ρ ∈ (0, 1]: the minimum distance is 2ρ·r_max(n, d).
     Relative(f64),
     /// The default: the radius is fitted to n. A run starts at
-    /// ρ = [`POISSON_AUTO_START_RHO`]; while it holds fewer than n points,
+    /// ρ = [`PoissonDisk::auto_start_rho`] ([`BRIDSON_AUTO_START_RHO_2D`] for
+    /// Bridson in 2D, else [`POISSON_AUTO_START_RHO`]); while it holds fewer than n points,
     /// ρ is lowered to the value its count predicts (count ∝ ρ^−d), less 2 %,
     /// and the run is repeated (same seed). Every n gets exactly n points, at
     /// about the largest ρ the method reaches (Bridson in 2D: ≈ 0.73), with
@@ -72,10 +73,19 @@ pub enum PoissonRadius {
     Auto,
 }
 
-/// First ρ tried by [`PoissonRadius::Auto`]: just above what Bridson
-/// (k = 30) reaches in 2D (0.73 to 0.74 for n ≥ 1000, measured over seeds),
-/// so the first run usually falls a little short and the second fits.
+/// First ρ tried by [`PoissonRadius::Auto`] where no method- and
+/// dimension-specific start is known (Bridson in 2D starts at
+/// [`BRIDSON_AUTO_START_RHO_2D`], the parallel method at
+/// [`PARALLEL_AUTO_START_RHO`]): just above what Bridson (k = 30) reaches in
+/// 2D (0.73 to 0.74 for n ≥ 1000, measured over seeds).
 pub const POISSON_AUTO_START_RHO: f64 = 0.75;
+
+/// First ρ of [`PoissonRadius::Auto`] for Bridson in 2D: a little below what
+/// its saturated runs reach, so that one run holds n points (counts at this ρ,
+/// measured over seeds for n = 10^3 to 10^6: 1.010 n to 1.038 n on the torus,
+/// 1.013 n to 1.051 n in the square) and about 1 % of them are dropped.
+/// Starting at 0.75 made almost every run fall short and repeat itself.
+pub const BRIDSON_AUTO_START_RHO_2D: f64 = 0.725;
 
 /// Most runs [`PoissonRadius::Auto`] makes before giving up (each lowers ρ by ≥ 1 %).
 const POISSON_AUTO_MAX_RUNS: usize = 200;
@@ -690,13 +700,14 @@ fn maximal(g: &mut Grid, rng: &mut Pcg64Mcg, cancel: Cancel<'_>) -> Result<(), E
 }
 
 impl PoissonDisk {
-    /// The first ρ of [`PoissonRadius::Auto`]: [`POISSON_AUTO_START_RHO`],
-    /// or for the parallel method [`PARALLEL_AUTO_START_RHO`] of the dimension.
+    /// The first ρ of [`PoissonRadius::Auto`]: [`BRIDSON_AUTO_START_RHO_2D`]
+    /// for Bridson in 2D, [`PARALLEL_AUTO_START_RHO`] of the dimension for the
+    /// parallel method, otherwise [`POISSON_AUTO_START_RHO`].
     pub fn auto_start_rho(&self) -> f64 {
-        if self.method == PoissonMethod::Parallel {
-            PARALLEL_AUTO_START_RHO[self.dim]
-        } else {
-            POISSON_AUTO_START_RHO
+        match self.method {
+            PoissonMethod::Parallel => PARALLEL_AUTO_START_RHO[self.dim],
+            PoissonMethod::Bridson if self.dim == 2 => BRIDSON_AUTO_START_RHO_2D,
+            _ => POISSON_AUTO_START_RHO,
         }
     }
 }

@@ -46,8 +46,11 @@ const WHOLE_CELL_ROUNDS: u32 = 1;
 /// A run stops after a round that adds fewer than 1/STOP_FRACTION of its points.
 const STOP_FRACTION: usize = 500;
 
+#[cfg(test)]
 const OPEN: u8 = 0;
+#[cfg(test)]
 const POINT: u8 = 1;
+#[cfg(test)]
 const CLOSED: u8 = 2;
 
 const NONE: u8 = 0;
@@ -67,7 +70,8 @@ fn subdivisions(d: usize) -> usize {
 }
 
 /// The bytes a run at distance `r` allocates (padded grid of points and
-/// darts, priorities, two dart states, cell status, halo list, output).
+/// darts, priorities, two dart states, the round of each point, halo list,
+/// the per-slab lists of open cells and undecided darts, output).
 pub fn memory_bytes(dim: usize, r: f64) -> u128 {
     let g = ((dim as f64).sqrt() / r).ceil().max(1.0);
     let reach = (r * g).ceil();
@@ -75,8 +79,9 @@ pub fn memory_bytes(dim: usize, r: f64) -> u128 {
     let cells = g.powi(dim as i32);
     let per_cell = 16.0 * dim as f64 + 8.0 + 3.0;
     let halo = (padded - cells) * 12.0;
+    let lists = cells * (std::mem::size_of::<Open>() + std::mem::size_of::<Dart>()) as f64;
     // The output: at most one point a cell, typically a third of them.
-    (padded * per_cell + halo + cells * 8.0 * dim as f64) as u128
+    (padded * per_cell + halo + lists + cells * 8.0 * dim as f64) as u128
 }
 
 struct Layout<const D: usize> {
@@ -266,6 +271,7 @@ fn conflicts<const D: usize>(
 }
 
 /// The uncovered sub-cells of cell `c` (bit per sub-cell, axis 0 slowest).
+#[cfg(test)]
 #[inline]
 fn uncovered<const D: usize>(
     lay: &Layout<D>,
@@ -340,7 +346,416 @@ pub fn fill(
     }
 }
 
+/// Coverage bits of sub-cells of the cell at `lo` by the point `pq`: a
+/// sub-cell is covered when its farthest corner is within √r2 of `pq`.
+#[inline]
+fn covered_by<const D: usize>(lo: &[f64; D], pq: &[f64], sub: f64, q: usize, r2: f64) -> u64 {
+    let mut far = [[0.0f64; 8]; D];
+    // The sum of the per-axis minima bounds every sum below (fp addition is
+    // monotonic and the sums are formed in the same order): a point that
+    // cannot cover any sub-cell is rejected without forming the q^D sums.
+    let mut least = 0.0;
+    for b in 0..D {
+        let mut m = f64::INFINITY;
+        for (s, f) in far[b].iter_mut().enumerate().take(q) {
+            let a = lo[b] + s as f64 * sub - pq[b];
+            let e = a + sub;
+            *f = (a * a).max(e * e);
+            m = m.min(*f);
+        }
+        least += m;
+    }
+    if least >= r2 {
+        return 0;
+    }
+    // Farthest-corner distances of every sub-cell, built axis by axis.
+    let mut sums = [0.0f64; 64];
+    let mut len = 1usize;
+    for fb in far.iter() {
+        for i in (0..len).rev() {
+            let base = sums[i];
+            for s in 0..q {
+                sums[i * q + s] = base + fb[s];
+            }
+        }
+        len *= q;
+    }
+    let mut covered = 0u64;
+    for (bit, &v) in sums[..len].iter().enumerate() {
+        covered |= u64::from(v < r2) << bit;
+    }
+    covered
+}
+
+/// One undecided dart of a slab: its cell's index in [`Layout::inner`] and,
+/// after the first sweep of a round, its rivals: the bits of the block cells
+/// holding a dart of lower priority within the distance.
+#[derive(Clone, Copy)]
+struct Dart {
+    cell: u32,
+    rivals: [u64; 2],
+}
+
+/// One open cell of a slab: its index in [`Layout::inner`] and the mask of
+/// its sub-cells not yet covered by a point.
+#[derive(Clone, Copy)]
+struct Open {
+    cell: u32,
+    mask: u64,
+}
+
+/// The run as a sequence of rounds over per-slab lists of the open cells
+/// (and, in the resolution, of the undecided darts), so that late rounds,
+/// where few cells are still open, cost in proportion to those cells and not
+/// to the grid. A cell's coverage mask is kept from round to round and only
+/// meets the points placed in the previous round (an AND of per-point masks
+/// does not depend on their order). The same output as the full-grid scan
+/// of every round (tested against it).
 fn run<const D: usize>(
+    r: f64,
+    toroidal: bool,
+    seed: Seed,
+    cancel: Cancel<'_>,
+) -> Result<Vec<f64>, Error> {
+    let cells = ((D as f64).sqrt() / r).ceil().max(1.0).powi(D as i32);
+    if cells > super::POISSON_MAX_CELLS as f64 {
+        return Err(Error::param(
+            "radius",
+            format!("radius {r} in {D}D needs {cells:.2e} grid cells, over the limit {}; use a larger radius", super::POISSON_MAX_CELLS),
+        ));
+    }
+    check_memory(
+        "radius",
+        &|| format!("a parallel Poisson-disk run at radius {r} in {D}D"),
+        memory_bytes(D, r),
+    )?;
+    let mut lay = Layout::<D>::new(r, toroidal)?;
+    let total = lay.total();
+    let what = || format!("a parallel Poisson-disk grid of {total} cells in {D}D");
+    let mut pts: Vec<f64> = try_vec("radius", &what, total * D)?;
+    pts.resize(total * D, f64::NAN);
+    let mut darts: Vec<f64> = try_vec("radius", &what, total * D)?;
+    darts.resize(total * D, f64::NAN);
+    let mut prio: Vec<u64> = try_vec("radius", &what, total)?;
+    prio.resize(total, 0);
+    let mut state: Vec<u8> = try_vec("radius", &what, total)?;
+    state.resize(total, NONE);
+    let mut next: Vec<u8> = try_vec("radius", &what, total)?;
+    next.resize(total, NONE);
+    // The round a cell's point was placed in, plus one (0: no point).
+    let mut born: Vec<u8> = try_vec("radius", &what, total)?;
+    born.resize(total, 0);
+    let g = lay.g;
+    let per_slab = lay.inner.len();
+    let mut open: Vec<Vec<Open>> = Vec::new();
+    let mut undecided: Vec<Vec<Dart>> = Vec::new();
+    open.try_reserve_exact(g)
+        .map_err(|_| Error::param("radius", what()))?;
+    undecided
+        .try_reserve_exact(g)
+        .map_err(|_| Error::param("radius", what()))?;
+    for _ in 0..g {
+        let mut o: Vec<Open> = try_vec("radius", &what, per_slab)?;
+        o.extend((0..per_slab as u32).map(|cell| Open { cell, mask: 0 }));
+        open.push(o);
+        undecided.push(try_vec("radius", &what, per_slab)?);
+    }
+    // Nearest neighbour cells first, so coverage closes a cell sooner.
+    {
+        let stride = lay.stride;
+        let reach = lay.reach as isize;
+        let gap = |dl: isize| -> isize {
+            let mut rest = dl + (0..D).map(|b| reach * stride[b] as isize).sum::<isize>();
+            let mut s = 0;
+            for &st in &stride {
+                let o = rest / st as isize - reach;
+                rest %= st as isize;
+                s += (o.abs() - 1).max(0).pow(2);
+            }
+            s
+        };
+        lay.block.sort_by_key(|&dl| gap(dl));
+        lay.runs.sort_by_key(|&dl| gap(dl));
+    }
+    // Rivals of a dart are kept as bits over the block when it has at most 128 cells.
+    let rival_bits = lay.block.len() <= 128;
+    let interior = lay.interior();
+    let r2 = r * r;
+    let side = 1.0 / g as f64;
+    let q = subdivisions(D);
+    let sub = side / q as f64;
+    let slab = lay.slab;
+    let full = if q.pow(D as u32) == 64 {
+        u64::MAX
+    } else {
+        (1u64 << q.pow(D as u32)) - 1
+    };
+    let mut total_points = 0usize;
+    for round in 0..PARALLEL_MAX_ROUNDS {
+        cancel.check()?;
+        let key = seed.derive(Stream::Block, u64::from(round)).0;
+        let masked = round >= WHOLE_CELL_ROUNDS;
+        // Masks meet every point the first masked round, then the new ones.
+        let first_masked = round == WHOLE_CELL_ROUNDS;
+        let fresh = round as u8;
+        let any_points = total_points > 0;
+        // Darts: one per open cell, tested against the points.
+        let (pts_ref, born_ref, lay_ref) = (&pts, &born, &lay);
+        let work: usize = open.iter().map(Vec::len).sum();
+        let min_len = (4096 * g / work.max(1)).max(1);
+        let thrown: usize = darts[interior.start * D..interior.end * D]
+            .par_chunks_mut(slab * D)
+            .zip(prio[interior.clone()].par_chunks_mut(slab))
+            .zip(state[interior.clone()].par_chunks_mut(slab))
+            .zip(open.par_iter_mut())
+            .zip(undecided.par_iter_mut())
+            .enumerate()
+            .with_min_len(min_len)
+            .map(|(k, ((((dk, pk), sk), ok), uk))| {
+                uk.clear();
+                if cancel.is_set() {
+                    return 0;
+                }
+                let base = (k + lay_ref.reach) * lay_ref.stride[0];
+                let mut thrown = 0usize;
+                ok.retain_mut(|e| {
+                    let (off, co) = lay_ref.inner[e.cell as usize];
+                    let c = base + off;
+                    let mut cell = [0usize; D];
+                    cell[0] = k;
+                    for b in 1..D {
+                        cell[b] = co[b] as usize;
+                    }
+                    let mut lo = [0.0f64; D];
+                    for b in 0..D {
+                        lo[b] = cell[b] as f64 * side;
+                    }
+                    if masked {
+                        let mut m = if first_masked { full } else { e.mask };
+                        for &dl in &lay_ref.block {
+                            let n = (c as isize + dl) as usize;
+                            let t = born_ref[n];
+                            if t == 0 || !(first_masked || t == fresh) {
+                                continue;
+                            }
+                            m &= !covered_by(&lo, &pts_ref[n * D..n * D + D], sub, q, r2);
+                            if m == 0 {
+                                return false;
+                            }
+                        }
+                        e.mask = m;
+                    }
+                    thrown += 1;
+                    let mut id = 0u64;
+                    for &v in &cell {
+                        id = id * g as u64 + v as u64;
+                    }
+                    let mut z = Draws::new(key, id);
+                    let mut x = [0.0f64; D];
+                    if masked {
+                        // A uniform sub-cell among the uncovered ones.
+                        let mut m = e.mask;
+                        let pick = ((z.next() as u128 * u128::from(m.count_ones())) >> 64) as u32;
+                        for _ in 0..pick {
+                            m &= m - 1;
+                        }
+                        let mut bit = m.trailing_zeros() as usize;
+                        for b in (0..D).rev() {
+                            let s = bit % q;
+                            bit /= q;
+                            x[b] = (lo[b] + (s as f64 + unit_f64(z.next())) * sub)
+                                .min(ONE_MINUS_EPSILON);
+                        }
+                    } else {
+                        for b in (0..D).rev() {
+                            x[b] = (lo[b] + unit_f64(z.next()) * side).min(ONE_MINUS_EPSILON);
+                        }
+                    }
+                    if any_points && conflicts(lay_ref, pts_ref, c, &x, r2) {
+                        return true;
+                    }
+                    dk[off * D..off * D + D].copy_from_slice(&x);
+                    // The high half random, the low half the cell: all distinct.
+                    pk[off] = (z.next() & !0xFFFF_FFFF) | id;
+                    sk[off] = UNDECIDED;
+                    uk.push(Dart {
+                        cell: e.cell,
+                        rivals: [0; 2],
+                    });
+                    true
+                });
+                thrown
+            })
+            .sum();
+        cancel.check()?;
+        if thrown == 0 {
+            break;
+        }
+        if toroidal {
+            refresh_coords(&lay, &mut darts);
+            refresh(&lay, &mut prio);
+            refresh(&lay, &mut state);
+        }
+        // Resolution: Jacobi sweeps until every dart is accepted or not.
+        let mut first_sweep = true;
+        loop {
+            let (darts_ref, prio_ref, state_ref) = (&darts, &prio, &state);
+            let work: usize = undecided.iter().map(Vec::len).sum();
+            if work == 0 {
+                break;
+            }
+            let min_len = (4096 * g / work).max(1);
+            next[interior.clone()]
+                .par_chunks_mut(slab)
+                .zip(undecided.par_iter_mut())
+                .enumerate()
+                .with_min_len(min_len)
+                .for_each(|(k, (nk, uk))| {
+                    let base = (k + lay_ref.reach) * lay_ref.stride[0];
+                    for dart in uk.iter_mut() {
+                        let off = lay_ref.inner[dart.cell as usize].0;
+                        let c = base + off;
+                        if !first_sweep && rival_bits {
+                            // Only the rivals found in the first sweep can
+                            // decide this dart (states only go from
+                            // undecided to accepted or none in a round).
+                            let mut verdict = ACCEPTED;
+                            'words: for w in 0..2 {
+                                let mut bits = dart.rivals[w];
+                                while bits != 0 {
+                                    let i = bits.trailing_zeros() as usize;
+                                    bits &= bits - 1;
+                                    let n = (c as isize + lay_ref.block[64 * w + i]) as usize;
+                                    match state_ref[n] {
+                                        ACCEPTED => {
+                                            verdict = NONE;
+                                            break 'words;
+                                        }
+                                        UNDECIDED => verdict = UNDECIDED,
+                                        _ => dart.rivals[w] &= !(1u64 << i),
+                                    }
+                                }
+                            }
+                            nk[off] = verdict;
+                            continue;
+                        }
+                        let x = &darts_ref[c * D..c * D + D];
+                        let pc = prio_ref[c];
+                        // Branch-free over the block: a rival is a dart of
+                        // lower priority within the distance (a cell without
+                        // a dart may hold a stale one, masked by its state).
+                        let (mut hit_accepted, mut hit_undecided) = (false, false);
+                        for (i, &dl) in lay_ref.block.iter().enumerate() {
+                            let n = (c as isize + dl) as usize;
+                            let sn = state_ref[n];
+                            let y = &darts_ref[n * D..n * D + D];
+                            let mut d2 = 0.0;
+                            for b in 0..D {
+                                let t = x[b] - y[b];
+                                d2 += t * t;
+                            }
+                            let rival = (sn != NONE) & (prio_ref[n] < pc) & (d2 < r2);
+                            hit_accepted |= rival & (sn == ACCEPTED);
+                            let open_rival = rival & (sn == UNDECIDED);
+                            hit_undecided |= open_rival;
+                            if rival_bits {
+                                dart.rivals[i / 64] |= u64::from(open_rival) << (i % 64);
+                            }
+                        }
+                        nk[off] = if hit_accepted {
+                            NONE
+                        } else if hit_undecided {
+                            UNDECIDED
+                        } else {
+                            ACCEPTED
+                        };
+                    }
+                });
+            // The verdicts become the state; the undecided stay listed.
+            let next_ref = &next;
+            state[interior.clone()]
+                .par_chunks_mut(slab)
+                .zip(undecided.par_iter_mut())
+                .enumerate()
+                .with_min_len(min_len)
+                .for_each(|(k, (sk, uk))| {
+                    let base = (k + lay_ref.reach) * lay_ref.stride[0];
+                    uk.retain(|dart| {
+                        let off = lay_ref.inner[dart.cell as usize].0;
+                        let v = next_ref[base + off];
+                        sk[off] = v;
+                        v == UNDECIDED
+                    });
+                });
+            if toroidal {
+                refresh(&lay, &mut state);
+            }
+            first_sweep = false;
+            cancel.check()?;
+        }
+        // Placement of the accepted darts; every dart state back to NONE.
+        let darts_ref = &darts;
+        let work: usize = open.iter().map(Vec::len).sum();
+        let min_len = (4096 * g / work.max(1)).max(1);
+        let accepted: usize = pts[interior.start * D..interior.end * D]
+            .par_chunks_mut(slab * D)
+            .zip(born[interior.clone()].par_chunks_mut(slab))
+            .zip(state[interior.clone()].par_chunks_mut(slab))
+            .zip(open.par_iter_mut())
+            .enumerate()
+            .with_min_len(min_len)
+            .map(|(k, (((pk, bk), sk), ok))| {
+                let base = (k + lay_ref.reach) * lay_ref.stride[0];
+                let mut placed = 0usize;
+                ok.retain(|e| {
+                    let off = lay_ref.inner[e.cell as usize].0;
+                    let c = base + off;
+                    let s = sk[off];
+                    sk[off] = NONE;
+                    if s == ACCEPTED {
+                        pk[off * D..off * D + D].copy_from_slice(&darts_ref[c * D..c * D + D]);
+                        bk[off] = fresh + 1;
+                        placed += 1;
+                        return false;
+                    }
+                    true
+                });
+                placed
+            })
+            .sum();
+        total_points += accepted;
+        if toroidal {
+            refresh_coords(&lay, &mut pts);
+            refresh(&lay, &mut born);
+        }
+        // Later rounds add little (slivers finer than the sub-cells): stop
+        // once a round adds under 1/STOP_FRACTION of the points.
+        if round >= WHOLE_CELL_ROUNDS && accepted * STOP_FRACTION < total_points {
+            break;
+        }
+    }
+    cancel.check()?;
+    let mut out: Vec<f64> = try_vec(
+        "radius",
+        &|| format!("{total_points} points in {D}D"),
+        total_points * D,
+    )?;
+    for k in 0..g {
+        let base = (k + lay.reach) * lay.stride[0];
+        for &(off, _) in &lay.inner {
+            let c = base + off;
+            if born[c] != 0 {
+                out.extend_from_slice(&pts[c * D..c * D + D]);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The full-grid implementation this module had before per-slab open lists
+/// (kept as the test oracle: [`run`] must match it bit for bit).
+#[cfg(test)]
+fn run_reference<const D: usize>(
     r: f64,
     toroidal: bool,
     seed: Seed,
@@ -586,4 +1001,39 @@ fn run<const D: usize>(
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The per-slab open lists give the full-grid scan's output bit for bit.
+    #[test]
+    fn open_lists_match_the_full_grid_scan() {
+        fn same<const D: usize>(r: f64, toroidal: bool, seed: u64) {
+            let a = run::<D>(r, toroidal, Seed(seed), Cancel::NEVER).unwrap();
+            let b = run_reference::<D>(r, toroidal, Seed(seed), Cancel::NEVER).unwrap();
+            assert_eq!(
+                a.len(),
+                b.len(),
+                "dim {D} r {r} toroidal {toroidal} seed {seed}"
+            );
+            assert!(
+                a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "dim {D} r {r} toroidal {toroidal} seed {seed}"
+            );
+        }
+        for toroidal in [true, false] {
+            for seed in 0..3 {
+                same::<1>(0.001, toroidal, seed);
+                same::<1>(0.3, toroidal, seed);
+                same::<2>(0.01, toroidal, seed);
+                same::<2>(0.2, toroidal, seed);
+                same::<3>(0.05, toroidal, seed);
+                same::<3>(0.4, toroidal, seed);
+                same::<4>(0.15, toroidal, seed);
+            }
+        }
+        same::<2>(0.002, true, 9);
+    }
 }
