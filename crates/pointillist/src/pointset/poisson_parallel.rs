@@ -79,7 +79,10 @@ pub fn memory_bytes(dim: usize, r: f64) -> u128 {
     let cells = g.powi(dim as i32);
     let per_cell = 16.0 * dim as f64 + 8.0 + 3.0;
     let halo = (padded - cells) * 12.0;
-    let lists = cells * (std::mem::size_of::<Open>() + std::mem::size_of::<Dart>()) as f64;
+    // Per cell: the open list (u32) and the undecided darts; per padded cell:
+    // the coverage mask and at most one entry (8 bytes with growth) in the
+    // lists of the points placed by the previous round.
+    let lists = cells * (4 + std::mem::size_of::<Dart>()) as f64 + padded * 16.0;
     // The output: at most one point a cell, typically a third of them.
     (padded * per_cell + halo + lists + cells * 8.0 * dim as f64) as u128
 }
@@ -388,20 +391,13 @@ fn covered_by<const D: usize>(lo: &[f64; D], pq: &[f64], sub: f64, q: usize, r2:
 }
 
 /// One undecided dart of a slab: its cell's index in [`Layout::inner`] and,
-/// after the first sweep of a round, its rivals: the bits of the block cells
-/// holding a dart of lower priority within the distance.
+/// after the first sweep of a round, its rivals: the bits (run by run of
+/// [`Layout::runs`]) of the block cells holding a dart of lower priority
+/// within the distance.
 #[derive(Clone, Copy)]
 struct Dart {
     cell: u32,
     rivals: [u64; 2],
-}
-
-/// One open cell of a slab: its index in [`Layout::inner`] and the mask of
-/// its sub-cells not yet covered by a point.
-#[derive(Clone, Copy)]
-struct Open {
-    cell: u32,
-    mask: u64,
 }
 
 /// The run as a sequence of rounds over per-slab lists of the open cells
@@ -447,7 +443,10 @@ fn run<const D: usize>(
     born.resize(total, 0);
     let g = lay.g;
     let per_slab = lay.inner.len();
-    let mut open: Vec<Vec<Open>> = Vec::new();
+    // The uncovered sub-cells of every open cell, from the first masked round.
+    let mut mask: Vec<u64> = try_vec("radius", &what, total)?;
+    mask.resize(total, 0);
+    let mut open: Vec<Vec<u32>> = Vec::new();
     let mut undecided: Vec<Vec<Dart>> = Vec::new();
     open.try_reserve_exact(g)
         .map_err(|_| Error::param("radius", what()))?;
@@ -455,8 +454,8 @@ fn run<const D: usize>(
         .try_reserve_exact(g)
         .map_err(|_| Error::param("radius", what()))?;
     for _ in 0..g {
-        let mut o: Vec<Open> = try_vec("radius", &what, per_slab)?;
-        o.extend((0..per_slab as u32).map(|cell| Open { cell, mask: 0 }));
+        let mut o: Vec<u32> = try_vec("radius", &what, per_slab)?;
+        o.extend(0..per_slab as u32);
         open.push(o);
         undecided.push(try_vec("radius", &what, per_slab)?);
     }
@@ -477,9 +476,23 @@ fn run<const D: usize>(
         lay.block.sort_by_key(|&dl| gap(dl));
         lay.runs.sort_by_key(|&dl| gap(dl));
     }
-    // Rivals of a dart are kept as bits over the block when it has at most 128 cells.
-    let rival_bits = lay.block.len() <= 128;
+    // The block by its offset along axis 0 (index offset + reach).
+    let mut block_rows: Vec<Vec<isize>> = vec![Vec::new(); 2 * lay.reach + 1];
+    {
+        let lift: isize = (0..D)
+            .map(|b| lay.reach as isize * lay.stride[b] as isize)
+            .sum();
+        for &dl in &lay.block {
+            block_rows[(dl + lift) as usize / lay.stride[0]].push(dl);
+        }
+    }
+    // Per padded slab, the cells (padded index) whose point the previous round
+    // placed, halo copies included.
+    let mut fresh_cells: Vec<Vec<u32>> = vec![Vec::new(); lay.p];
+    // Rivals of a dart are kept as bits over the block's runs when it has at most 128 cells.
+    let rival_bits = lay.runs.len() * lay.run_len <= 128;
     let interior = lay.interior();
+    let interior_slabs = lay.reach..lay.reach + g;
     let r2 = r * r;
     let side = 1.0 / g as f64;
     let q = subdivisions(D);
@@ -499,27 +512,78 @@ fn run<const D: usize>(
         let first_masked = round == WHOLE_CELL_ROUNDS;
         let fresh = round as u8;
         let any_points = total_points > 0;
-        // Darts: one per open cell, tested against the points.
         let (pts_ref, born_ref, lay_ref) = (&pts, &born, &lay);
+        if masked && !first_masked {
+            // The points of the previous round meet the masks of the open
+            // cells within reach (each pair once, so every mask is the AND
+            // over all points, as if recomputed).
+            let (fresh_ref, rows_ref) = (&fresh_cells, &block_rows);
+            let reach = lay.reach;
+            let stride = lay.stride;
+            let p = lay.p;
+            mask[interior.clone()]
+                .par_chunks_mut(slab)
+                .enumerate()
+                .for_each(|(k, mk)| {
+                    let kk = k + reach;
+                    let base = kk * stride[0];
+                    for (row, deltas) in rows_ref.iter().enumerate() {
+                        // A point in slab kk + reach - row reaches slab kk by this row.
+                        let src = kk + reach - row;
+                        for &n in &fresh_ref[src] {
+                            let n = n as usize;
+                            let pq = &pts_ref[n * D..n * D + D];
+                            for &dl in deltas {
+                                // A halo point's block may wrap past the padded
+                                // rows: such targets leave the slab or land in
+                                // the halo, and are skipped.
+                                let c = n as isize + dl;
+                                let off = c - base as isize;
+                                if off < 0 || off >= slab as isize {
+                                    continue;
+                                }
+                                let (c, off) = (c as usize, off as usize);
+                                if mk[off] == 0 || born_ref[c] != 0 {
+                                    continue;
+                                }
+                                let mut lo = [0.0f64; D];
+                                lo[0] = k as f64 * side;
+                                let mut inside = true;
+                                for b in 1..D {
+                                    let u = (off / stride[b]) % p;
+                                    inside &= u >= reach && u < reach + g;
+                                    lo[b] = (u as f64 - reach as f64) * side;
+                                }
+                                if inside {
+                                    mk[off] &= !covered_by(&lo, pq, sub, q, r2);
+                                }
+                            }
+                        }
+                    }
+                });
+            cancel.check()?;
+        }
+        // Darts: one per open cell, tested against the points.
         let work: usize = open.iter().map(Vec::len).sum();
         let min_len = (4096 * g / work.max(1)).max(1);
         let thrown: usize = darts[interior.start * D..interior.end * D]
             .par_chunks_mut(slab * D)
             .zip(prio[interior.clone()].par_chunks_mut(slab))
             .zip(state[interior.clone()].par_chunks_mut(slab))
+            .zip(mask[interior.clone()].par_chunks_mut(slab))
             .zip(open.par_iter_mut())
             .zip(undecided.par_iter_mut())
             .enumerate()
             .with_min_len(min_len)
-            .map(|(k, ((((dk, pk), sk), ok), uk))| {
+            .map(|(k, (((((dk, pk), sk), mk), ok), uk))| {
                 uk.clear();
                 if cancel.is_set() {
                     return 0;
                 }
                 let base = (k + lay_ref.reach) * lay_ref.stride[0];
                 let mut thrown = 0usize;
-                ok.retain_mut(|e| {
-                    let (off, co) = lay_ref.inner[e.cell as usize];
+                ok.retain(|&j| {
+                    let (off, co) = lay_ref.inner[j as usize];
                     let c = base + off;
                     let mut cell = [0usize; D];
                     cell[0] = k;
@@ -530,20 +594,22 @@ fn run<const D: usize>(
                     for b in 0..D {
                         lo[b] = cell[b] as f64 * side;
                     }
-                    if masked {
-                        let mut m = if first_masked { full } else { e.mask };
+                    if first_masked {
+                        let mut m = full;
                         for &dl in &lay_ref.block {
                             let n = (c as isize + dl) as usize;
-                            let t = born_ref[n];
-                            if t == 0 || !(first_masked || t == fresh) {
+                            if born_ref[n] == 0 {
                                 continue;
                             }
                             m &= !covered_by(&lo, &pts_ref[n * D..n * D + D], sub, q, r2);
                             if m == 0 {
-                                return false;
+                                break;
                             }
                         }
-                        e.mask = m;
+                        mk[off] = m;
+                    }
+                    if masked && mk[off] == 0 {
+                        return false;
                     }
                     thrown += 1;
                     let mut id = 0u64;
@@ -554,7 +620,7 @@ fn run<const D: usize>(
                     let mut x = [0.0f64; D];
                     if masked {
                         // A uniform sub-cell among the uncovered ones.
-                        let mut m = e.mask;
+                        let mut m = mk[off];
                         let pick = ((z.next() as u128 * u128::from(m.count_ones())) >> 64) as u32;
                         for _ in 0..pick {
                             m &= m - 1;
@@ -579,7 +645,7 @@ fn run<const D: usize>(
                     pk[off] = (z.next() & !0xFFFF_FFFF) | id;
                     sk[off] = UNDECIDED;
                     uk.push(Dart {
-                        cell: e.cell,
+                        cell: j,
                         rivals: [0; 2],
                     });
                     true
@@ -625,7 +691,11 @@ fn run<const D: usize>(
                                 while bits != 0 {
                                     let i = bits.trailing_zeros() as usize;
                                     bits &= bits - 1;
-                                    let n = (c as isize + lay_ref.block[64 * w + i]) as usize;
+                                    let at = 64 * w + i;
+                                    let n = (c as isize
+                                        + lay_ref.runs[at / lay_ref.run_len]
+                                        + (at % lay_ref.run_len) as isize)
+                                        as usize;
                                     match state_ref[n] {
                                         ACCEPTED => {
                                             verdict = NONE;
@@ -641,25 +711,38 @@ fn run<const D: usize>(
                         }
                         let x = &darts_ref[c * D..c * D + D];
                         let pc = prio_ref[c];
-                        // Branch-free over the block: a rival is a dart of
-                        // lower priority within the distance (a cell without
-                        // a dart may hold a stale one, masked by its state).
+                        // Branch-free over the block, run by contiguous run: a
+                        // rival is a dart of lower priority within the
+                        // distance (a cell without a dart may hold a stale
+                        // one, masked by its state; the home cell has the
+                        // same priority, so it is never its own rival).
                         let (mut hit_accepted, mut hit_undecided) = (false, false);
-                        for (i, &dl) in lay_ref.block.iter().enumerate() {
-                            let n = (c as isize + dl) as usize;
-                            let sn = state_ref[n];
-                            let y = &darts_ref[n * D..n * D + D];
-                            let mut d2 = 0.0;
-                            for b in 0..D {
-                                let t = x[b] - y[b];
-                                d2 += t * t;
+                        let w = lay_ref.run_len;
+                        for (ri, &st) in lay_ref.runs.iter().enumerate() {
+                            let n0 = (c as isize + st) as usize;
+                            let states = &state_ref[n0..n0 + w];
+                            let prios = &prio_ref[n0..n0 + w];
+                            let ys = &darts_ref[n0 * D..(n0 + w) * D];
+                            let mut bits = 0u64;
+                            for t in 0..w {
+                                let sn = states[t];
+                                let mut d2 = 0.0;
+                                for b in 0..D {
+                                    let e = x[b] - ys[t * D + b];
+                                    d2 += e * e;
+                                }
+                                let rival = (sn != NONE) & (prios[t] < pc) & (d2 < r2);
+                                hit_accepted |= rival & (sn == ACCEPTED);
+                                let open_rival = rival & (sn == UNDECIDED);
+                                hit_undecided |= open_rival;
+                                bits |= u64::from(open_rival) << t;
                             }
-                            let rival = (sn != NONE) & (prio_ref[n] < pc) & (d2 < r2);
-                            hit_accepted |= rival & (sn == ACCEPTED);
-                            let open_rival = rival & (sn == UNDECIDED);
-                            hit_undecided |= open_rival;
-                            if rival_bits {
-                                dart.rivals[i / 64] |= u64::from(open_rival) << (i % 64);
+                            if rival_bits && bits != 0 {
+                                let i = ri * w;
+                                dart.rivals[i / 64] |= bits << (i % 64);
+                                if i % 64 + w > 64 {
+                                    dart.rivals[i / 64 + 1] |= bits >> (64 - i % 64);
+                                }
                             }
                         }
                         nk[off] = if hit_accepted {
@@ -697,24 +780,27 @@ fn run<const D: usize>(
         let darts_ref = &darts;
         let work: usize = open.iter().map(Vec::len).sum();
         let min_len = (4096 * g / work.max(1)).max(1);
+        fresh_cells.iter_mut().for_each(Vec::clear);
         let accepted: usize = pts[interior.start * D..interior.end * D]
             .par_chunks_mut(slab * D)
             .zip(born[interior.clone()].par_chunks_mut(slab))
             .zip(state[interior.clone()].par_chunks_mut(slab))
             .zip(open.par_iter_mut())
+            .zip(fresh_cells[interior_slabs.clone()].par_iter_mut())
             .enumerate()
             .with_min_len(min_len)
-            .map(|(k, (((pk, bk), sk), ok))| {
+            .map(|(k, ((((pk, bk), sk), ok), fk))| {
                 let base = (k + lay_ref.reach) * lay_ref.stride[0];
                 let mut placed = 0usize;
-                ok.retain(|e| {
-                    let off = lay_ref.inner[e.cell as usize].0;
+                ok.retain(|&j| {
+                    let off = lay_ref.inner[j as usize].0;
                     let c = base + off;
                     let s = sk[off];
                     sk[off] = NONE;
                     if s == ACCEPTED {
                         pk[off * D..off * D + D].copy_from_slice(&darts_ref[c * D..c * D + D]);
                         bk[off] = fresh + 1;
+                        fk.push(c as u32);
                         placed += 1;
                         return false;
                     }
@@ -727,6 +813,11 @@ fn run<const D: usize>(
         if toroidal {
             refresh_coords(&lay, &mut pts);
             refresh(&lay, &mut born);
+            for &(dst, src, _) in &lay.halo {
+                if born[src as usize] == fresh + 1 {
+                    fresh_cells[dst as usize / slab].push(dst);
+                }
+            }
         }
         // Later rounds add little (slivers finer than the sub-cells): stop
         // once a round adds under 1/STOP_FRACTION of the points.
