@@ -50,6 +50,7 @@ CASES = {
     "sample_lloyd": f"pt.SampleLloyd(3, iterations={_BIG}, rng=1).sample(100_000)",
     "pmj02bn": "pt.Pmj02bn(rng=1).sample(2**24)",
     "poisson_disk": "pt.PoissonDisk(2, rng=1).sample(3 * 10**6)",
+    "poisson_disk_parallel": "pt.PoissonDisk(3, method='parallel', rng=1).sample(10**6)",
     "sample_elimination": "pt.SampleElimination(2, rng=1).sample(2 * 10**6)",
     "discrepancy.star": "discrepancy.star(rng.random((4000, 3)), max_work=1e14, method='enumeration')",
     "discrepancy.star_bracket": "discrepancy.star_bracket(rng.random((4096, 6)), max_splits=2**30)",

@@ -468,7 +468,8 @@ class PoissonDisk(Sampler):
     rho, radius : float, optional
         At most one: ρ in (0, 1] (the minimum distance is 2ρ·r_max(n, d)) or an
         absolute minimum distance. Neither (the default): the radius is fitted
-        to n, starting at ρ = 0.75 and lowered until exactly n points fit
+        to n, starting at ρ = 0.75 (Bridson in 2D: 0.725, where one run
+        usually holds n points) and lowered until exactly n points fit
         (Bridson in 2D reaches ρ ≈ 0.73; every n and seed succeeds).
     method : {"bridson", "dart_throwing", "maximal", "parallel"}
         ``maximal`` (2D, Ebeida et al. 2011) leaves no point of the square

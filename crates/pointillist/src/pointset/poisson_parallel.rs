@@ -525,6 +525,9 @@ fn run<const D: usize>(
                 .par_chunks_mut(slab)
                 .enumerate()
                 .for_each(|(k, mk)| {
+                    if cancel.is_set() {
+                        return;
+                    }
                     let kk = k + reach;
                     let base = kk * stride[0];
                     for (row, deltas) in rows_ref.iter().enumerate() {
@@ -677,6 +680,11 @@ fn run<const D: usize>(
                 .enumerate()
                 .with_min_len(min_len)
                 .for_each(|(k, (nk, uk))| {
+                    // A first sweep in 3D is long: poll per slab (the
+                    // verdicts left unwritten are never used).
+                    if cancel.is_set() {
+                        return;
+                    }
                     let base = (k + lay_ref.reach) * lay_ref.stride[0];
                     for dart in uk.iter_mut() {
                         let off = lay_ref.inner[dart.cell as usize].0;
