@@ -18,7 +18,7 @@
 use crate::cancel::Cancel;
 use crate::error::Error;
 use crate::iterative::{Field, Iterative, Report, Run, StepOutcome};
-use crate::metrics::sliced_wasserstein::cube_quantiles;
+use crate::metrics::sliced_wasserstein::cube_quantiles_piecewise;
 use crate::points::{Domain, PointSet};
 use crate::sampler::ONE_MINUS_EPSILON;
 use crate::seed::{next_below, next_f64, Seed, Stream};
@@ -197,6 +197,17 @@ impl Report for CubeSotReport {
     }
 }
 
+/// Per-thread scratch of a slice: sort keys, sort buffer, bucket counts,
+/// sorted targets, and the quantile solver's corners and coefficients.
+type CubeScratch = (
+    Vec<u64>,
+    Vec<u64>,
+    Vec<u32>,
+    Vec<f64>,
+    Vec<(f64, f64)>,
+    Vec<f64>,
+);
+
 /// The state of a cube SOT run between iterations.
 #[derive(Debug, Clone)]
 pub struct CubeSotState {
@@ -278,8 +289,17 @@ impl Iterative for CubeSot {
             .jobs
             .par_iter()
             .map_init(
-                || (Vec::new(), Vec::new(), Vec::new()),
-                |(keys, buf, count): &mut (Vec<u64>, Vec<u64>, Vec<u32>), &(gi, k)| {
+                || -> CubeScratch {
+                    (
+                        Vec::new(),
+                        Vec::new(),
+                        Vec::new(),
+                        Vec::new(),
+                        Vec::new(),
+                        Vec::new(),
+                    )
+                },
+                |(keys, buf, count, targets, corners, coef): &mut CubeScratch, &(gi, k)| {
                     if cancel.is_set() {
                         return (Vec::new(), Vec::new(), 0.0);
                     }
@@ -321,22 +341,22 @@ impl Iterative for CubeSot {
                     );
                     // Keys are distinct: any sort gives the same order.
                     super::sliced::sort_keys(keys, buf, count);
-                    let targets: Vec<f64> = match &self.target {
-                        CubeTarget::Uniform => cube_quantiles(&th, n),
+                    match &self.target {
+                        CubeTarget::Uniform => {
+                            cube_quantiles_piecewise(&th, n, targets, corners, coef);
+                        }
                         CubeTarget::Samples(t) => {
                             let m = (t.len() / d) as u64;
-                            let mut v: Vec<f64> = (0..n)
-                                .map(|_| {
-                                    let j = next_below(&mut rng, m) as usize;
-                                    t[j * d..(j + 1) * d]
-                                        .iter()
-                                        .zip(&th)
-                                        .map(|(a, b)| a * b)
-                                        .sum()
-                                })
-                                .collect();
-                            v.sort_unstable_by(f64::total_cmp);
-                            v
+                            targets.clear();
+                            targets.extend((0..n).map(|_| {
+                                let j = next_below(&mut rng, m) as usize;
+                                t[j * d..(j + 1) * d]
+                                    .iter()
+                                    .zip(&th)
+                                    .map(|(a, b)| a * b)
+                                    .sum::<f64>()
+                            }));
+                            targets.sort_unstable_by(f64::total_cmp);
                         }
                     };
                     let mut shift = vec![0.0; n];
