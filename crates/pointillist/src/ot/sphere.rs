@@ -169,9 +169,53 @@ pub(crate) fn fast_atan2(y: f64, x: f64) -> f64 {
     a.copysign(y)
 }
 
-/// Per-thread scratch of a slice: (abscissa, c₁, c₂) per point, sort keys,
-/// sort buffer, sorted abscissas, bucket counts.
-type SliceScratch = (Vec<(f64, f64, f64)>, Vec<u64>, Vec<u64>, Vec<f64>, Vec<u32>);
+/// [`fast_atan2`] of `y[i], x[i]` into `out[i]`, written without branches
+/// (selects) so that it vectorises: the same operations on the same values,
+/// so bit-identical to it (tested).
+fn fast_atan2_slices(y: &[f64], x: &[f64], out: &mut [f64]) {
+    const TAN_PI_12: f64 = 0.267_949_192_431_122_7;
+    const SQRT3: f64 = 1.732_050_807_568_877_2;
+    for ((o, &y), &x) in out.iter_mut().zip(y).zip(x) {
+        let (ax, ay) = (x.abs(), y.abs());
+        let swap = ay > ax;
+        let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
+        let z = num / den;
+        let reduce = z > TAN_PI_12;
+        let zr = (z * SQRT3 - 1.0) / (z + SQRT3);
+        let (z, base) = if reduce { (zr, PI / 6.0) } else { (z, 0.0) };
+        let z2 = z * z;
+        let poly = z
+            * (1.0
+                + z2 * (-1.0 / 3.0
+                    + z2 * (1.0 / 5.0
+                        + z2 * (-1.0 / 7.0
+                            + z2 * (1.0 / 9.0
+                                + z2 * (-1.0 / 11.0 + z2 * (1.0 / 13.0 + z2 * (-1.0 / 15.0))))))));
+        let a = base + poly;
+        let a = if swap { PI / 2.0 - a } else { a };
+        let a = if x < 0.0 { PI - a } else { a };
+        *o = a.copysign(y);
+    }
+    // 0/0 above: the signed zeros' cases, as fast_atan2.
+    for ((o, &y), &x) in out.iter_mut().zip(y).zip(x) {
+        if x == 0.0 && y == 0.0 {
+            *o = fast_atan2(y, x);
+        }
+    }
+}
+
+/// Per-thread scratch of a slice: c₁, c₂ and the abscissa per point
+/// (columns), sort keys, sort buffer, sorted abscissas, bucket counts.
+#[derive(Default)]
+struct SliceScratch {
+    c1: Vec<f64>,
+    c2: Vec<f64>,
+    abscissa: Vec<f64>,
+    keys: Vec<u64>,
+    buf: Vec<u64>,
+    sorted: Vec<f64>,
+    count: Vec<u32>,
+}
 
 /// Circular distance on [0, 1).
 #[inline]
@@ -365,141 +409,158 @@ impl Iterative for SphereSot {
             .vecs
             .par_iter_mut()
             .enumerate()
-            .map_init(
-                || (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()),
-                |(c, keys, buf, sorted, count): &mut SliceScratch, (k, out)| {
-                    if cancel.is_set() {
-                        return 0.0;
+            .map_init(SliceScratch::default, |sc: &mut SliceScratch, (k, out)| {
+                if cancel.is_set() {
+                    return 0.0;
+                }
+                let mut rng = seed.rng(Stream::Iteration, (u64::from(it) << 20) | k as u64);
+                // A random great circle.
+                let mut e1 = vec![0.0; d];
+                let mut e2 = vec![0.0; d];
+                unit_gaussian(&mut rng, &mut e1);
+                loop {
+                    unit_gaussian(&mut rng, &mut e2);
+                    let dot: f64 = e1.iter().zip(&e2).map(|(a, b)| a * b).sum();
+                    if dot.abs() < 0.999 {
+                        e2.iter_mut().zip(&e1).for_each(|(b, a)| *b -= dot * a);
+                        let nn = e2.iter().map(|v| v * v).sum::<f64>().sqrt();
+                        e2.iter_mut().for_each(|v| *v /= nn);
+                        break;
                     }
-                    let mut rng = seed.rng(Stream::Iteration, (u64::from(it) << 20) | k as u64);
-                    // A random great circle.
-                    let mut e1 = vec![0.0; d];
-                    let mut e2 = vec![0.0; d];
-                    unit_gaussian(&mut rng, &mut e1);
-                    loop {
-                        unit_gaussian(&mut rng, &mut e2);
-                        let dot: f64 = e1.iter().zip(&e2).map(|(a, b)| a * b).sum();
-                        if dot.abs() < 0.999 {
-                            e2.iter_mut().zip(&e1).for_each(|(b, a)| *b -= dot * a);
-                            let nn = e2.iter().map(|v| v * v).sum::<f64>().sqrt();
-                            e2.iter_mut().for_each(|v| *v /= nn);
-                            break;
-                        }
+                }
+                let (c1s, c2s, ss) = (&mut sc.c1, &mut sc.c2, &mut sc.abscissa);
+                c1s.clear();
+                c2s.clear();
+                let dots = |p: &[f64]| -> (f64, f64) {
+                    if d == 3 {
+                        (
+                            p[0] * e1[0] + p[1] * e1[1] + p[2] * e1[2],
+                            p[0] * e2[0] + p[1] * e2[1] + p[2] * e2[2],
+                        )
+                    } else {
+                        (
+                            p.iter().zip(&e1).map(|(a, b)| a * b).sum(),
+                            p.iter().zip(&e2).map(|(a, b)| a * b).sum(),
+                        )
                     }
-                    let abscissa = |p: &[f64]| -> (f64, f64, f64) {
-                        let (c1, c2) = if d == 3 {
-                            (
-                                p[0] * e1[0] + p[1] * e1[1] + p[2] * e1[2],
-                                p[0] * e2[0] + p[1] * e2[1] + p[2] * e2[2],
-                            )
-                        } else {
-                            (
-                                p.iter().zip(&e1).map(|(a, b)| a * b).sum(),
-                                p.iter().zip(&e2).map(|(a, b)| a * b).sum(),
-                            )
-                        };
-                        ((PI + fast_atan2(c2, c1)) / (2.0 * PI), c1, c2)
-                    };
-                    c.clear();
-                    keys.clear();
-                    for (j, p) in pts_ref.chunks_exact(d).enumerate() {
-                        let (s, c1, c2) = abscissa(p);
-                        c.push((s, c1, c2));
-                        keys.push(crate::ot::sliced::pack_key(s, j, mask));
+                };
+                for p in pts_ref.chunks_exact(d) {
+                    let (c1, c2) = dots(p);
+                    c1s.push(c1);
+                    c2s.push(c2);
+                }
+                if antipodal {
+                    let mut neg = vec![0.0; d];
+                    for p in pts_ref.chunks_exact(d) {
+                        neg.iter_mut().zip(p).for_each(|(a, b)| *a = -b);
+                        let (c1, c2) = dots(&neg);
+                        c1s.push(c1);
+                        c2s.push(c2);
                     }
-                    if antipodal {
-                        let mut neg = vec![0.0; d];
-                        for (j, p) in pts_ref.chunks_exact(d).enumerate() {
-                            neg.iter_mut().zip(p).for_each(|(a, b)| *a = -b);
-                            let (s, c1, c2) = abscissa(&neg);
-                            c.push((s, c1, c2));
-                            keys.push(crate::ot::sliced::pack_key(s, n + j, mask));
-                        }
+                }
+                // Abscissas (π + atan2(c₂, c₁)) / 2π and their keys, by columns
+                // (vectorised; the same values as point by point).
+                ss.clear();
+                ss.resize(nn, 0.0);
+                fast_atan2_slices(c2s, c1s, ss);
+                ss.iter_mut().for_each(|s| *s = (PI + *s) / (2.0 * PI));
+                let keys = &mut sc.keys;
+                keys.clear();
+                keys.extend(
+                    ss.iter()
+                        .enumerate()
+                        .map(|(j, &s)| crate::ot::sliced::pack_key(s, j, mask)),
+                );
+                // Keys are distinct: any sort gives the same order.
+                crate::ot::sliced::sort_keys(keys, &mut sc.buf, &mut sc.count);
+                let keys = &sc.keys[..];
+                let (c1s, c2s, ss) = (&sc.c1[..], &sc.c2[..], &sc.abscissa[..]);
+                let abscissa = |p: &[f64]| -> f64 {
+                    let (c1, c2) = dots(p);
+                    (PI + fast_atan2(c2, c1)) / (2.0 * PI)
+                };
+                let sorted = &mut sc.sorted;
+                sorted.clear();
+                sorted.extend(keys.iter().map(|&key| ss[(key & mask) as usize]));
+                let sorted = &sorted[..];
+                // Targets (sorted abscissas) and the cyclic shift.
+                let theta: Vec<f64> = match target {
+                    SphereTarget::Uniform => {
+                        let alpha = sorted
+                            .iter()
+                            .enumerate()
+                            .map(|(r, &s)| s - (r as f64 + 0.5) / nn as f64)
+                            .sum::<f64>()
+                            / nn as f64;
+                        sorted
+                            .iter()
+                            .enumerate()
+                            .map(|(r, &s)| (r as f64 + 0.5) / nn as f64 + alpha - s)
+                            .collect()
                     }
-                    // Keys are distinct: any sort gives the same order.
-                    crate::ot::sliced::sort_keys(keys, buf, count);
-                    sorted.clear();
-                    sorted.extend(keys.iter().map(|&key| c[(key & mask) as usize].0));
-                    let sorted = &sorted[..];
-                    // Targets (sorted abscissas) and the cyclic shift.
-                    let theta: Vec<f64> = match target {
-                        SphereTarget::Uniform => {
-                            let alpha = sorted
-                                .iter()
-                                .enumerate()
-                                .map(|(r, &s)| s - (r as f64 + 0.5) / nn as f64)
-                                .sum::<f64>()
-                                / nn as f64;
-                            sorted
-                                .iter()
-                                .enumerate()
-                                .map(|(r, &s)| (r as f64 + 0.5) / nn as f64 + alpha - s)
-                                .collect()
-                        }
-                        SphereTarget::Samples(t) => {
-                            let tm = (t.len() / d) as u64;
-                            let mut tk: Vec<f64> = (0..nn)
-                                .map(|_| {
-                                    let j = next_below(&mut rng, tm) as usize;
-                                    let q = &t[j * d..(j + 1) * d];
-                                    if antipodal && next_f64(&mut rng) < 0.5 {
-                                        let neg: Vec<f64> = q.iter().map(|v| -v).collect();
-                                        abscissa(&neg).0
-                                    } else {
-                                        abscissa(q).0
-                                    }
-                                })
-                                .collect();
-                            tk.sort_unstable_by(f64::total_cmp);
-                            let cost = |shift: i64| -> f64 {
-                                (0..nn)
-                                    .map(|r| {
-                                        let j = (r as i64 + shift).rem_euclid(nn as i64) as usize;
-                                        let dd = circ(sorted[r] - tk[j]);
-                                        dd * dd
-                                    })
-                                    .sum()
-                            };
-                            let mean =
-                                sorted.iter().zip(&tk).map(|(s, t)| s - t).sum::<f64>() / nn as f64;
-                            let k0 = -(mean * nn as f64).round() as i64;
-                            let best = (k0 - 3..=k0 + 3)
-                                .chain(std::iter::once(0))
-                                .map(|sh| (cost(sh), sh))
-                                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
-                                .map_or(0, |b| b.1);
+                    SphereTarget::Samples(t) => {
+                        let tm = (t.len() / d) as u64;
+                        let mut tk: Vec<f64> = (0..nn)
+                            .map(|_| {
+                                let j = next_below(&mut rng, tm) as usize;
+                                let q = &t[j * d..(j + 1) * d];
+                                if antipodal && next_f64(&mut rng) < 0.5 {
+                                    let neg: Vec<f64> = q.iter().map(|v| -v).collect();
+                                    abscissa(&neg)
+                                } else {
+                                    abscissa(q)
+                                }
+                            })
+                            .collect();
+                        tk.sort_unstable_by(f64::total_cmp);
+                        let cost = |shift: i64| -> f64 {
                             (0..nn)
                                 .map(|r| {
-                                    let j = (r as i64 + best).rem_euclid(nn as i64) as usize;
-                                    let mut dd = tk[j] - sorted[r];
-                                    dd -= dd.round();
-                                    dd
+                                    let j = (r as i64 + shift).rem_euclid(nn as i64) as usize;
+                                    let dd = circ(sorted[r] - tk[j]);
+                                    dd * dd
                                 })
-                                .collect()
-                        }
-                    };
-                    // Per-point tangent vectors θ·(−c₂ e₁ + c₁ e₂) with θ in radians.
-                    let mut cost = 0.0;
-                    for (r, &key) in keys.iter().enumerate() {
-                        let i = (key & mask) as usize;
-                        let mut dt = theta[r];
-                        // Wrap to [−½, ½) by branches (`round` is a libm call).
-                        if dt >= 0.5 {
-                            dt -= 1.0;
-                        } else if dt < -0.5 {
-                            dt += 1.0;
-                        }
-                        let ang = 2.0 * PI * dt;
-                        cost += ang * ang;
-                        let (_, c1, c2) = c[i];
-                        let o = &mut out[i * d..(i + 1) * d];
-                        for q in 0..d {
-                            o[q] = ang * (-c2 * e1[q] + c1 * e2[q]);
-                        }
+                                .sum()
+                        };
+                        let mean =
+                            sorted.iter().zip(&tk).map(|(s, t)| s - t).sum::<f64>() / nn as f64;
+                        let k0 = -(mean * nn as f64).round() as i64;
+                        let best = (k0 - 3..=k0 + 3)
+                            .chain(std::iter::once(0))
+                            .map(|sh| (cost(sh), sh))
+                            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+                            .map_or(0, |b| b.1);
+                        (0..nn)
+                            .map(|r| {
+                                let j = (r as i64 + best).rem_euclid(nn as i64) as usize;
+                                let mut dd = tk[j] - sorted[r];
+                                dd -= dd.round();
+                                dd
+                            })
+                            .collect()
                     }
-                    cost
-                },
-            )
+                };
+                // Per-point tangent vectors θ·(−c₂ e₁ + c₁ e₂) with θ in radians.
+                let mut cost = 0.0;
+                for (r, &key) in keys.iter().enumerate() {
+                    let i = (key & mask) as usize;
+                    let mut dt = theta[r];
+                    // Wrap to [−½, ½) by branches (`round` is a libm call).
+                    if dt >= 0.5 {
+                        dt -= 1.0;
+                    } else if dt < -0.5 {
+                        dt += 1.0;
+                    }
+                    let ang = 2.0 * PI * dt;
+                    cost += ang * ang;
+                    let (c1, c2) = (c1s[i], c2s[i]);
+                    let o = &mut out[i * d..(i + 1) * d];
+                    for q in 0..d {
+                        o[q] = ang * (-c2 * e1[q] + c1 * e2[q]);
+                    }
+                }
+                cost
+            })
             .collect();
         cancel.check()?;
         let sliced_cost: f64 = costs.iter().sum();
@@ -600,6 +661,34 @@ impl Iterative for SphereSot {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_atan2_slices_is_fast_atan2_bit_for_bit() {
+        let mut rng = Seed(5).rng(Stream::Start, 0);
+        let (mut ys, mut xs) = (Vec::new(), Vec::new());
+        for i in 0..20000 {
+            let (u, v) = (next_f64(&mut rng), next_f64(&mut rng));
+            let (y, x) = match i % 8 {
+                0 => (0.0, 2.0 * v - 1.0),
+                1 => (2.0 * u - 1.0, -0.0),
+                2 => (u, u),
+                3 => (-u, u),
+                4 => (u * 1e-300, -v),
+                _ => (2.0 * u - 1.0, 2.0 * v - 1.0),
+            };
+            ys.push(y);
+            xs.push(x);
+        }
+        for (y, x) in [(0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0)] {
+            ys.push(y);
+            xs.push(x);
+        }
+        let mut out = vec![0.0; ys.len()];
+        fast_atan2_slices(&ys, &xs, &mut out);
+        for ((&y, &x), &o) in ys.iter().zip(&xs).zip(&out) {
+            assert_eq!(o.to_bits(), fast_atan2(y, x).to_bits(), "({y}, {x})");
+        }
+    }
 
     #[test]
     fn fast_atan2_matches_libm() {
