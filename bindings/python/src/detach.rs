@@ -45,7 +45,10 @@ where
         let (tx, rx) = channel();
         let flag_ref = &flag;
         s.spawn(move || {
-            let r = f(pointillist::cancel::Cancel::new(flag_ref));
+            // On a worker of rayon's pool, so that the job's parallel loops
+            // fork there instead of injecting work and sleeping on a latch
+            // once per loop (per iteration in the iterative samplers).
+            let r = rayon::scope(|_| f(pointillist::cancel::Cancel::new(flag_ref)));
             let _ = tx.send(r);
         });
         let mut rx = rx;
