@@ -129,6 +129,136 @@ fn geometric_median(v: &[f64], d: usize, out: &mut [f64]) {
     }
 }
 
+/// [`geometric_median`] of two points' k vectors in R³ at once, in the two
+/// lanes of SSE2 registers: `v` holds row r, coordinate q, point l at
+/// `v[6r + 2q + l]`. Every lane runs the scalar version's operations in its
+/// order (IEEE add, mul, div and sqrt per lane; `max` with the floor second,
+/// as `f64::max` for non-NaN floors), so the medians are bit-identical to
+/// it (tested); lanes that stop early keep their value while the other runs.
+#[cfg(target_arch = "x86_64")]
+fn geometric_median3_x2(v: &[f64], out: &mut [[f64; 3]; 2]) {
+    // SAFETY: SSE2 is part of the x86_64 baseline, always present.
+    unsafe { geometric_median3_x2_sse2(v, out) }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse2")]
+unsafe fn geometric_median3_x2_sse2(v: &[f64], out: &mut [[f64; 3]; 2]) {
+    use std::arch::x86_64::*;
+    let k = v.len() / 6;
+    let split = |x: __m128d| -> [f64; 2] {
+        let mut o = [0.0; 2];
+        // SAFETY: `o` holds two f64 (unaligned store).
+        _mm_storeu_pd(o.as_mut_ptr(), x);
+        o
+    };
+    let load = |i: usize| -> __m128d {
+        let s = &v[i..i + 2];
+        // SAFETY: `s` holds two f64 (unaligned load).
+        _mm_loadu_pd(s.as_ptr())
+    };
+    let sign = _mm_set1_pd(-0.0);
+    let (mut m0, mut m1, mut m2) = (_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd());
+    let mut scale = _mm_setzero_pd();
+    for r in 0..k {
+        let (x0, x1, x2) = (load(6 * r), load(6 * r + 2), load(6 * r + 4));
+        m0 = _mm_add_pd(m0, x0);
+        m1 = _mm_add_pd(m1, x1);
+        m2 = _mm_add_pd(m2, x2);
+        scale = _mm_max_pd(_mm_andnot_pd(sign, x0), scale);
+        scale = _mm_max_pd(_mm_andnot_pd(sign, x1), scale);
+        scale = _mm_max_pd(_mm_andnot_pd(sign, x2), scale);
+    }
+    let kk = _mm_set1_pd(k as f64);
+    m0 = _mm_div_pd(m0, kk);
+    m1 = _mm_div_pd(m1, kk);
+    m2 = _mm_div_pd(m2, kk);
+    let sc = split(scale);
+    if sc[0] == 0.0 || sc[1] == 0.0 {
+        // A lane without displacements: the scalar version per point.
+        for (l, o) in out.iter_mut().enumerate() {
+            let rows: Vec<f64> = (0..3 * k).map(|j| v[2 * j + l]).collect();
+            geometric_median(&rows, 3, o);
+        }
+        return;
+    }
+    let floor = _mm_mul_pd(_mm_set1_pd(1e-12), scale);
+    let tol = _mm_mul_pd(_mm_set1_pd(1e-7), scale);
+    let one = _mm_set1_pd(1.0);
+    // All ones in a lane still iterating.
+    let mut active = _mm_cmpeq_pd(one, one);
+    for _ in 0..3 {
+        let (mut a0, mut a1, mut a2, mut ws) = (
+            _mm_setzero_pd(),
+            _mm_setzero_pd(),
+            _mm_setzero_pd(),
+            _mm_setzero_pd(),
+        );
+        for r in 0..k {
+            let (x0, x1, x2) = (load(6 * r), load(6 * r + 2), load(6 * r + 4));
+            let (d0, d1, d2) = (_mm_sub_pd(x0, m0), _mm_sub_pd(x1, m1), _mm_sub_pd(x2, m2));
+            let s = _mm_add_pd(
+                _mm_add_pd(_mm_mul_pd(d0, d0), _mm_mul_pd(d1, d1)),
+                _mm_mul_pd(d2, d2),
+            );
+            let w = _mm_div_pd(one, _mm_max_pd(_mm_sqrt_pd(s), floor));
+            ws = _mm_add_pd(ws, w);
+            a0 = _mm_add_pd(a0, _mm_mul_pd(w, x0));
+            a1 = _mm_add_pd(a1, _mm_mul_pd(w, x1));
+            a2 = _mm_add_pd(a2, _mm_mul_pd(w, x2));
+        }
+        let (n0, n1, n2) = (_mm_div_pd(a0, ws), _mm_div_pd(a1, ws), _mm_div_pd(a2, ws));
+        let (e0, e1, e2) = (_mm_sub_pd(n0, m0), _mm_sub_pd(n1, m1), _mm_sub_pd(n2, m2));
+        let change = _mm_sqrt_pd(_mm_add_pd(
+            _mm_add_pd(_mm_mul_pd(e0, e0), _mm_mul_pd(e1, e1)),
+            _mm_mul_pd(e2, e2),
+        ));
+        let pick = |new: __m128d, old: __m128d| {
+            _mm_or_pd(_mm_and_pd(active, new), _mm_andnot_pd(active, old))
+        };
+        m0 = pick(n0, m0);
+        m1 = pick(n1, m1);
+        m2 = pick(n2, m2);
+        // A lane stops after the step that moved less than 1e-7 of its scale.
+        active = _mm_andnot_pd(_mm_cmplt_pd(change, tol), active);
+        if _mm_movemask_pd(active) == 0 {
+            break;
+        }
+    }
+    let (o0, o1, o2) = (split(m0), split(m1), split(m2));
+    for (l, o) in out.iter_mut().enumerate() {
+        *o = [o0[l], o1[l], o2[l]];
+    }
+}
+
+/// The portable form of [`geometric_median3_x2`]: the scalar version per point.
+#[cfg(not(target_arch = "x86_64"))]
+fn geometric_median3_x2(v: &[f64], out: &mut [[f64; 3]; 2]) {
+    let k = v.len() / 6;
+    for (l, o) in out.iter_mut().enumerate() {
+        let rows: Vec<f64> = (0..3 * k).map(|j| v[2 * j + l]).collect();
+        geometric_median(&rows, 3, o);
+    }
+}
+
+/// Moves `p` by Exp_p(step · g) after removing g's normal part; returns the
+/// geodesic length of the step.
+#[inline]
+fn exp_step(p: &mut [f64], g: &mut [f64], step: f64) -> f64 {
+    let dot: f64 = g.iter().zip(p.iter()).map(|(a, b)| a * b).sum();
+    g.iter_mut().zip(p.iter()).for_each(|(a, b)| *a -= dot * b);
+    let len = g.iter().map(|a| a * a).sum::<f64>().sqrt() * step;
+    if len > 0.0 {
+        let (s, c) = len.sin_cos();
+        for (x, a) in p.iter_mut().zip(g.iter()) {
+            *x = c * *x + s * (a * step / len);
+        }
+        let nn = p.iter().map(|x| x * x).sum::<f64>().sqrt();
+        p.iter_mut().for_each(|x| *x /= nn);
+    }
+    len
+}
+
 /// atan2(y, x) in (−π, π] by range reduction to |z| ≤ tan(π/12) and the
 /// odd Taylor series to z¹⁵: absolute error below 2e-11, pure arithmetic
 /// (identical on every platform), about 4× faster than libm's.
@@ -567,67 +697,95 @@ impl Iterative for SphereSot {
         let aggregate = self.aggregate;
         let step = st.eps;
         let vecs_ref = &st.vecs;
-        let max_move = st
-            .pts
-            .par_chunks_exact_mut(d)
-            .enumerate()
-            .map_init(
-                || {
-                    (
-                        vec![0.0; d],
-                        vec![0.0; if antipodal { 2 * m * d } else { m * d }],
-                    )
-                },
-                |(g, v), (i, p)| {
-                    if cancel.is_set() {
-                        return 0.0;
-                    }
-                    // Gather this point's per-slice vectors (and, in P^{d−1},
-                    // the negated vectors of its antipode).
-                    for (k, sl) in vecs_ref.iter().enumerate() {
-                        if d == 3 {
-                            // Three loads and stores, not a memcpy call.
-                            let (a, o) = (&sl[i * 3..i * 3 + 3], &mut v[k * 3..k * 3 + 3]);
+        let max_move = if d == 3 && !antipodal && aggregate == Aggregate::Median {
+            // Two points at a time: their medians in the two SIMD lanes.
+            st.pts
+                .par_chunks_mut(6)
+                .enumerate()
+                .map_init(
+                    || vec![0.0; 6 * m],
+                    |v, (c, pp)| {
+                        if cancel.is_set() {
+                            return 0.0;
+                        }
+                        let i = 2 * c;
+                        if pp.len() < 6 {
+                            for (k, sl) in vecs_ref.iter().enumerate() {
+                                v[k * 3..k * 3 + 3].copy_from_slice(&sl[i * 3..i * 3 + 3]);
+                            }
+                            let mut g = [0.0; 3];
+                            geometric_median(&v[..3 * m], 3, &mut g);
+                            return exp_step(pp, &mut g, step);
+                        }
+                        // Row k, coordinate q, point l at v[6k + 2q + l].
+                        for (k, sl) in vecs_ref.iter().enumerate() {
+                            let (a, o) = (&sl[i * 3..i * 3 + 6], &mut v[k * 6..k * 6 + 6]);
                             o[0] = a[0];
-                            o[1] = a[1];
-                            o[2] = a[2];
-                        } else {
-                            v[k * d..(k + 1) * d].copy_from_slice(&sl[i * d..(i + 1) * d]);
+                            o[1] = a[3];
+                            o[2] = a[1];
+                            o[3] = a[4];
+                            o[4] = a[2];
+                            o[5] = a[5];
                         }
-                        if antipodal {
-                            let a = &sl[(i + n) * d..(i + n + 1) * d];
-                            for q in 0..d {
-                                v[(m + k) * d + q] = -a[q];
+                        let mut g = [[0.0; 3]; 2];
+                        geometric_median3_x2(v, &mut g);
+                        let (pa, pb) = pp.split_at_mut(3);
+                        let [ga, gb] = &mut g;
+                        exp_step(pa, ga, step).max(exp_step(pb, gb, step))
+                    },
+                )
+                .reduce(|| 0.0, f64::max)
+        } else {
+            st.pts
+                .par_chunks_exact_mut(d)
+                .enumerate()
+                .map_init(
+                    || {
+                        (
+                            vec![0.0; d],
+                            vec![0.0; if antipodal { 2 * m * d } else { m * d }],
+                        )
+                    },
+                    |(g, v), (i, p)| {
+                        if cancel.is_set() {
+                            return 0.0;
+                        }
+                        // Gather this point's per-slice vectors (and, in P^{d−1},
+                        // the negated vectors of its antipode).
+                        for (k, sl) in vecs_ref.iter().enumerate() {
+                            if d == 3 {
+                                // Three loads and stores, not a memcpy call.
+                                let (a, o) = (&sl[i * 3..i * 3 + 3], &mut v[k * 3..k * 3 + 3]);
+                                o[0] = a[0];
+                                o[1] = a[1];
+                                o[2] = a[2];
+                            } else {
+                                v[k * d..(k + 1) * d].copy_from_slice(&sl[i * d..(i + 1) * d]);
+                            }
+                            if antipodal {
+                                let a = &sl[(i + n) * d..(i + n + 1) * d];
+                                for q in 0..d {
+                                    v[(m + k) * d + q] = -a[q];
+                                }
                             }
                         }
-                    }
-                    let (g, v) = (&mut g[..], &v[..]);
-                    match aggregate {
-                        Aggregate::Median => geometric_median(v, d, g),
-                        Aggregate::Mean => {
-                            g.iter_mut().for_each(|x| *x = 0.0);
-                            let rows = (v.len() / d) as f64;
-                            for row in v.chunks_exact(d) {
-                                g.iter_mut().zip(row).for_each(|(a, b)| *a += b / rows);
+                        let (g, v) = (&mut g[..], &v[..]);
+                        match aggregate {
+                            Aggregate::Median => geometric_median(v, d, g),
+                            Aggregate::Mean => {
+                                g.iter_mut().for_each(|x| *x = 0.0);
+                                let rows = (v.len() / d) as f64;
+                                for row in v.chunks_exact(d) {
+                                    g.iter_mut().zip(row).for_each(|(a, b)| *a += b / rows);
+                                }
                             }
                         }
-                    }
-                    // Keep the step tangent, then Exp_x(step · g).
-                    let dot: f64 = g.iter().zip(p.iter()).map(|(a, b)| a * b).sum();
-                    g.iter_mut().zip(p.iter()).for_each(|(a, b)| *a -= dot * b);
-                    let len = g.iter().map(|a| a * a).sum::<f64>().sqrt() * step;
-                    if len > 0.0 {
-                        let (s, c) = len.sin_cos();
-                        for (x, a) in p.iter_mut().zip(g.iter()) {
-                            *x = c * *x + s * (a * step / len);
-                        }
-                        let nn = p.iter().map(|x| x * x).sum::<f64>().sqrt();
-                        p.iter_mut().for_each(|x| *x /= nn);
-                    }
-                    len
-                },
-            )
-            .reduce(|| 0.0, f64::max);
+                        // Keep the step tangent, then Exp_x(step · g).
+                        exp_step(p, g, step)
+                    },
+                )
+                .reduce(|| 0.0, f64::max)
+        };
         // A set `cancel` skipped the remaining points.
         cancel.check()?;
         st.eps *= 0.999;
@@ -661,6 +819,46 @@ impl Iterative for SphereSot {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn paired_geometric_median_is_the_scalar_one_bit_for_bit() {
+        let mut rng = Seed(9).rng(Stream::Start, 0);
+        for case in 0..400 {
+            let k = [1, 2, 3, 7, 32, 33][case % 6];
+            let mut rows = [vec![0.0; 3 * k], vec![0.0; 3 * k]];
+            for (l, r) in rows.iter_mut().enumerate() {
+                let scale = if case % 7 == 3 && l == 1 { 0.0 } else { 1e-3 };
+                for x in r.iter_mut() {
+                    *x = scale * (2.0 * next_f64(&mut rng) - 1.0);
+                }
+                if case % 5 == 2 {
+                    // Repeated rows: distances at the floor.
+                    let first = [r[0], r[1], r[2]];
+                    for row in r.chunks_exact_mut(3) {
+                        row.copy_from_slice(&first);
+                    }
+                }
+            }
+            let mut v = vec![0.0; 6 * k];
+            for j in 0..3 * k {
+                v[2 * j] = rows[0][j];
+                v[2 * j + 1] = rows[1][j];
+            }
+            let mut got = [[0.0; 3]; 2];
+            geometric_median3_x2(&v, &mut got);
+            for (l, r) in rows.iter().enumerate() {
+                let mut want = [0.0; 3];
+                geometric_median(r, 3, &mut want);
+                for q in 0..3 {
+                    assert_eq!(
+                        got[l][q].to_bits(),
+                        want[q].to_bits(),
+                        "case {case} lane {l}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn fast_atan2_slices_is_fast_atan2_bit_for_bit() {
