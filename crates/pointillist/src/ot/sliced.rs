@@ -124,7 +124,7 @@ pub(crate) fn sort_projections(keys: &mut [u64], buf: &mut Vec<u64>) {
 }
 
 /// Sorts distinct keys (see [`pack_key`]) by one counting pass into about
-/// n buckets of the keys' values, then an insertion sort (each key moves only
+/// 2n buckets of the keys' values, then an insertion sort (each key moves only
 /// within its bucket); a skewed distribution that would make the insertion
 /// sort slow falls back to [`sort_projections`]. Keys are distinct, so the
 /// result is the one sorted order whatever the path. `buf` and `count` are
@@ -136,7 +136,7 @@ pub(crate) fn sort_keys(keys: &mut [u64], buf: &mut Vec<u64>, count: &mut Vec<u3
         return;
     }
     // Buckets of the keys' values (monotone in the key order, as every step
-    // of `bucket` is a monotone rounding), about one key per bucket for the
+    // of `bucket` is a monotone rounding), about half a key per bucket for the
     // near-uniform projections of a sampler.
     let (mut lo, mut hi) = (u64::MAX, 0u64);
     for &k in keys.iter() {
@@ -144,7 +144,9 @@ pub(crate) fn sort_keys(keys: &mut [u64], buf: &mut Vec<u64>, count: &mut Vec<u3
         hi = hi.max(k);
     }
     let (x0, x1) = (unordered(lo), unordered(hi));
-    let nb = n.next_power_of_two().min(1 << 24);
+    // Two buckets per key: fewer keys share one, so fewer mispredicted
+    // moves in the insertion sort (a third less time at n = 1024).
+    let nb = (2 * n.next_power_of_two()).min(1 << 24);
     let scale = nb as f64 / (x1 - x0);
     if !(x0.is_finite() && x1.is_finite() && scale.is_finite() && scale > 0.0) {
         sort_projections(keys, buf);
@@ -152,20 +154,24 @@ pub(crate) fn sort_keys(keys: &mut [u64], buf: &mut Vec<u64>, count: &mut Vec<u3
     }
     let top = nb - 1;
     let bucket = |k: u64| (((unordered(k) - x0) * scale) as usize).min(top);
+    // Counts, then each key's bucket (computed once for both passes).
     count.clear();
-    count.resize(nb + 1, 0);
-    for &k in keys.iter() {
-        count[bucket(k) + 1] += 1;
+    count.resize(nb + 1 + n, 0);
+    let (counts, ids) = count.split_at_mut(nb + 1);
+    for (&k, id) in keys.iter().zip(ids.iter_mut()) {
+        let b = bucket(k);
+        *id = b as u32;
+        counts[b + 1] += 1;
     }
     for b in 0..nb {
-        count[b + 1] += count[b];
+        counts[b + 1] += counts[b];
     }
     buf.clear();
     buf.resize(n, 0);
-    for &k in keys.iter() {
-        let b = bucket(k);
-        buf[count[b] as usize] = k;
-        count[b] += 1;
+    for (&k, &b) in keys.iter().zip(ids.iter()) {
+        let c = &mut counts[b as usize];
+        buf[*c as usize] = k;
+        *c += 1;
     }
     if insertion_sort_bounded(buf, 8 * n) {
         keys.copy_from_slice(buf);
@@ -448,8 +454,11 @@ impl Iterative for SlicedOt {
         let group = m.min(((1usize << 22) / n.max(1)).max(1));
         // Each slice keeps its last order: in 2D a slice's direction moves by
         // less than π/m between iterations, so the order is nearly sorted
-        // and an insertion sort beats a full sort (with a bounded fallback).
-        let coherent = d == 2 && m * n <= 1 << 24;
+        // and an insertion sort (with a bounded fallback) is as fast as a
+        // full sort for small n. From n = 512 the bucket sort of
+        // `sort_keys` is faster (its mispredicted exits cost the insertion
+        // sort about 2 moves per key at n = 1024, m = 64, 9 at n = 4096).
+        let coherent = d == 2 && m * n <= 1 << 24 && n < 512;
         let (nu, du) = (n as u128, d as u128);
         let orders = if coherent {
             (m as u128 * nu).div_ceil(2)
@@ -547,8 +556,8 @@ impl Iterative for SlicedOt {
                     .par_iter_mut()
                     .enumerate()
                     .map_init(
-                        || (Vec::with_capacity(n), Vec::new(), Vec::new()),
-                        |(proj, keys, buf), (j, shift)| {
+                        || (Vec::with_capacity(n), Vec::new(), Vec::new(), Vec::new()),
+                        |(proj, keys, buf, count), (j, shift)| {
                             if cancel.is_set() {
                                 return 0.0;
                             }
@@ -558,7 +567,8 @@ impl Iterative for SlicedOt {
                             keys.extend(
                                 proj.iter().enumerate().map(|(i, &x)| pack_key(x, i, mask)),
                             );
-                            sort_projections(keys, buf);
+                            // Keys are distinct: any sort gives the same order.
+                            sort_keys(keys, buf, count);
                             transport(keys, mask, proj, targets_ref, shift)
                         },
                     )
@@ -717,6 +727,32 @@ mod sort_tests {
             let mut b = keys.clone();
             sort_projections(&mut b, &mut buf);
             assert_eq!(b, want, "radix n {n} kind {kind}");
+        }
+    }
+
+    #[test]
+    fn coherent_insertion_and_bucket_sorts_give_the_same_points() {
+        // From n = 512 the 2D run sorts afresh (sort_keys); the coherent
+        // insertion path it replaced must give the same points bit for bit.
+        for (n, m) in [(600usize, 16usize), (1024, 64)] {
+            let s = SlicedOt::new(2, 6, m, SotTarget::Midpoint, SotOutput::Ball, Seed(5)).unwrap();
+            let mut fresh = s.init(n).unwrap();
+            assert!(!fresh.coherent);
+            let mut coherent = s.init(n).unwrap();
+            coherent.coherent = true;
+            coherent.orders = vec![(0..n as u32).collect(); m];
+            for it in 0..6 {
+                let a = s.step(&mut fresh, it, Cancel::NEVER).unwrap();
+                let b = s.step(&mut coherent, it, Cancel::NEVER).unwrap();
+                assert_eq!(
+                    a.energy.to_bits(),
+                    b.energy.to_bits(),
+                    "n {n} iteration {it}"
+                );
+            }
+            for (x, y) in fresh.pts.iter().zip(&coherent.pts) {
+                assert_eq!(x.to_bits(), y.to_bits(), "n {n}");
+            }
         }
     }
 }
