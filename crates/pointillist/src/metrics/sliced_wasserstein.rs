@@ -265,7 +265,7 @@ pub(crate) fn cube_quantiles_piecewise(
     out.resize(n, 0.0);
     let d = cp.d as usize;
     let total = cp.hi - cp.lo;
-    if d == 0 || n == 0 || !(total > 0.0) {
+    if d == 0 || n == 0 || total.is_nan() || total <= 0.0 {
         out.iter_mut().for_each(|v| *v = cp.lo);
         return;
     }
