@@ -3,6 +3,10 @@
 The hashes were taken from `main` at 5d53cac (before the speed-up) at sizes the golden
 cases (n = 64) do not reach: n >= 256 takes the radix/bucket sorts, and the uniform cube
 target with projections takes the exact projected quantiles.
+
+``proj4`` and ``cube5`` (uniform cube target) were retaken at branch ``sot`` after the
+piecewise-polynomial cube quantiles (an output change: the points moved by at most 4.6e-13
+and 6.7e-11 from the arrays of the former pins, 70ff824106b120b3 and edfb221201dd921c).
 """
 
 from __future__ import annotations
@@ -24,9 +28,9 @@ CASES = {
     "sot3": ("pt.SlicedOT(3, iterations=32, slices=16, rng=2).sample(1500)", "8875d68d60ccbbbe"),
     "proj4": (
         "pt.SlicedOT(4, iterations=16, slices=16, projections=[((0,1),16),((2,3),16,0.5),((1,),3)], rng=1).sample(1024)",
-        "70ff824106b120b3",
+        "379693796099a76c",
     ),
-    "cube5": ("pt.CubeSOT(5, iterations=8, slices=16, rng=4).sample(600)", "edfb221201dd921c"),
+    "cube5": ("pt.CubeSOT(5, iterations=8, slices=16, rng=4).sample(600)", "6bf84b9913882763"),
     "cubet": (
         "pt.CubeSOT(2, iterations=8, slices=16, target=np.random.default_rng(0).random((300,2)), rng=4).sample(600)",
         "1eb338d82379cea1",
