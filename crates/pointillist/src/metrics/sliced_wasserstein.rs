@@ -243,7 +243,8 @@ pub(crate) fn cube_quantiles(theta: &[f64], n: usize) -> Vec<f64> {
 }
 
 /// [`cube_quantiles`] by the piecewise-polynomial form of the CDF, for the
-/// sliced OT loops (about 10× faster; agrees with it to 1e-12, tested).
+/// sliced OT loops (projective SOT in 4D: 5× less CPU in all; agrees with
+/// it to 1e-12 on well-conditioned directions, tested).
 ///
 /// Between consecutive sorted corner sums b_j the CDF is one polynomial of
 /// degree d, `Σ_k q_k y^k` in `y = x − b_j`, with
