@@ -129,6 +129,136 @@ fn geometric_median(v: &[f64], d: usize, out: &mut [f64]) {
     }
 }
 
+/// [`geometric_median`] of two points' k vectors in R³ at once, in the two
+/// lanes of SSE2 registers: `v` holds row r, coordinate q, point l at
+/// `v[6r + 2q + l]`. Every lane runs the scalar version's operations in its
+/// order (IEEE add, mul, div and sqrt per lane; `max` with the floor second,
+/// as `f64::max` for non-NaN floors), so the medians are bit-identical to
+/// it (tested); lanes that stop early keep their value while the other runs.
+#[cfg(target_arch = "x86_64")]
+fn geometric_median3_x2(v: &[f64], out: &mut [[f64; 3]; 2]) {
+    // SAFETY: SSE2 is part of the x86_64 baseline, always present.
+    unsafe { geometric_median3_x2_sse2(v, out) }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse2")]
+unsafe fn geometric_median3_x2_sse2(v: &[f64], out: &mut [[f64; 3]; 2]) {
+    use std::arch::x86_64::*;
+    let k = v.len() / 6;
+    let split = |x: __m128d| -> [f64; 2] {
+        let mut o = [0.0; 2];
+        // SAFETY: `o` holds two f64 (unaligned store).
+        _mm_storeu_pd(o.as_mut_ptr(), x);
+        o
+    };
+    let load = |i: usize| -> __m128d {
+        let s = &v[i..i + 2];
+        // SAFETY: `s` holds two f64 (unaligned load).
+        _mm_loadu_pd(s.as_ptr())
+    };
+    let sign = _mm_set1_pd(-0.0);
+    let (mut m0, mut m1, mut m2) = (_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd());
+    let mut scale = _mm_setzero_pd();
+    for r in 0..k {
+        let (x0, x1, x2) = (load(6 * r), load(6 * r + 2), load(6 * r + 4));
+        m0 = _mm_add_pd(m0, x0);
+        m1 = _mm_add_pd(m1, x1);
+        m2 = _mm_add_pd(m2, x2);
+        scale = _mm_max_pd(_mm_andnot_pd(sign, x0), scale);
+        scale = _mm_max_pd(_mm_andnot_pd(sign, x1), scale);
+        scale = _mm_max_pd(_mm_andnot_pd(sign, x2), scale);
+    }
+    let kk = _mm_set1_pd(k as f64);
+    m0 = _mm_div_pd(m0, kk);
+    m1 = _mm_div_pd(m1, kk);
+    m2 = _mm_div_pd(m2, kk);
+    let sc = split(scale);
+    if sc[0] == 0.0 || sc[1] == 0.0 {
+        // A lane without displacements: the scalar version per point.
+        for (l, o) in out.iter_mut().enumerate() {
+            let rows: Vec<f64> = (0..3 * k).map(|j| v[2 * j + l]).collect();
+            geometric_median(&rows, 3, o);
+        }
+        return;
+    }
+    let floor = _mm_mul_pd(_mm_set1_pd(1e-12), scale);
+    let tol = _mm_mul_pd(_mm_set1_pd(1e-7), scale);
+    let one = _mm_set1_pd(1.0);
+    // All ones in a lane still iterating.
+    let mut active = _mm_cmpeq_pd(one, one);
+    for _ in 0..3 {
+        let (mut a0, mut a1, mut a2, mut ws) = (
+            _mm_setzero_pd(),
+            _mm_setzero_pd(),
+            _mm_setzero_pd(),
+            _mm_setzero_pd(),
+        );
+        for r in 0..k {
+            let (x0, x1, x2) = (load(6 * r), load(6 * r + 2), load(6 * r + 4));
+            let (d0, d1, d2) = (_mm_sub_pd(x0, m0), _mm_sub_pd(x1, m1), _mm_sub_pd(x2, m2));
+            let s = _mm_add_pd(
+                _mm_add_pd(_mm_mul_pd(d0, d0), _mm_mul_pd(d1, d1)),
+                _mm_mul_pd(d2, d2),
+            );
+            let w = _mm_div_pd(one, _mm_max_pd(_mm_sqrt_pd(s), floor));
+            ws = _mm_add_pd(ws, w);
+            a0 = _mm_add_pd(a0, _mm_mul_pd(w, x0));
+            a1 = _mm_add_pd(a1, _mm_mul_pd(w, x1));
+            a2 = _mm_add_pd(a2, _mm_mul_pd(w, x2));
+        }
+        let (n0, n1, n2) = (_mm_div_pd(a0, ws), _mm_div_pd(a1, ws), _mm_div_pd(a2, ws));
+        let (e0, e1, e2) = (_mm_sub_pd(n0, m0), _mm_sub_pd(n1, m1), _mm_sub_pd(n2, m2));
+        let change = _mm_sqrt_pd(_mm_add_pd(
+            _mm_add_pd(_mm_mul_pd(e0, e0), _mm_mul_pd(e1, e1)),
+            _mm_mul_pd(e2, e2),
+        ));
+        let pick = |new: __m128d, old: __m128d| {
+            _mm_or_pd(_mm_and_pd(active, new), _mm_andnot_pd(active, old))
+        };
+        m0 = pick(n0, m0);
+        m1 = pick(n1, m1);
+        m2 = pick(n2, m2);
+        // A lane stops after the step that moved less than 1e-7 of its scale.
+        active = _mm_andnot_pd(_mm_cmplt_pd(change, tol), active);
+        if _mm_movemask_pd(active) == 0 {
+            break;
+        }
+    }
+    let (o0, o1, o2) = (split(m0), split(m1), split(m2));
+    for (l, o) in out.iter_mut().enumerate() {
+        *o = [o0[l], o1[l], o2[l]];
+    }
+}
+
+/// The portable form of [`geometric_median3_x2`]: the scalar version per point.
+#[cfg(not(target_arch = "x86_64"))]
+fn geometric_median3_x2(v: &[f64], out: &mut [[f64; 3]; 2]) {
+    let k = v.len() / 6;
+    for (l, o) in out.iter_mut().enumerate() {
+        let rows: Vec<f64> = (0..3 * k).map(|j| v[2 * j + l]).collect();
+        geometric_median(&rows, 3, o);
+    }
+}
+
+/// Moves `p` by Exp_p(step · g) after removing g's normal part; returns the
+/// geodesic length of the step.
+#[inline]
+fn exp_step(p: &mut [f64], g: &mut [f64], step: f64) -> f64 {
+    let dot: f64 = g.iter().zip(p.iter()).map(|(a, b)| a * b).sum();
+    g.iter_mut().zip(p.iter()).for_each(|(a, b)| *a -= dot * b);
+    let len = g.iter().map(|a| a * a).sum::<f64>().sqrt() * step;
+    if len > 0.0 {
+        let (s, c) = len.sin_cos();
+        for (x, a) in p.iter_mut().zip(g.iter()) {
+            *x = c * *x + s * (a * step / len);
+        }
+        let nn = p.iter().map(|x| x * x).sum::<f64>().sqrt();
+        p.iter_mut().for_each(|x| *x /= nn);
+    }
+    len
+}
+
 /// atan2(y, x) in (−π, π] by range reduction to |z| ≤ tan(π/12) and the
 /// odd Taylor series to z¹⁵: absolute error below 2e-11, pure arithmetic
 /// (identical on every platform), about 4× faster than libm's.
@@ -169,9 +299,53 @@ pub(crate) fn fast_atan2(y: f64, x: f64) -> f64 {
     a.copysign(y)
 }
 
-/// Per-thread scratch of a slice: (abscissa, c₁, c₂) per point, sort keys,
-/// sort buffer, sorted abscissas, bucket counts.
-type SliceScratch = (Vec<(f64, f64, f64)>, Vec<u64>, Vec<u64>, Vec<f64>, Vec<u32>);
+/// [`fast_atan2`] of `y[i], x[i]` into `out[i]`, written without branches
+/// (selects) so that it vectorises: the same operations on the same values,
+/// so bit-identical to it (tested).
+fn fast_atan2_slices(y: &[f64], x: &[f64], out: &mut [f64]) {
+    const TAN_PI_12: f64 = 0.267_949_192_431_122_7;
+    const SQRT3: f64 = 1.732_050_807_568_877_2;
+    for ((o, &y), &x) in out.iter_mut().zip(y).zip(x) {
+        let (ax, ay) = (x.abs(), y.abs());
+        let swap = ay > ax;
+        let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
+        let z = num / den;
+        let reduce = z > TAN_PI_12;
+        let zr = (z * SQRT3 - 1.0) / (z + SQRT3);
+        let (z, base) = if reduce { (zr, PI / 6.0) } else { (z, 0.0) };
+        let z2 = z * z;
+        let poly = z
+            * (1.0
+                + z2 * (-1.0 / 3.0
+                    + z2 * (1.0 / 5.0
+                        + z2 * (-1.0 / 7.0
+                            + z2 * (1.0 / 9.0
+                                + z2 * (-1.0 / 11.0 + z2 * (1.0 / 13.0 + z2 * (-1.0 / 15.0))))))));
+        let a = base + poly;
+        let a = if swap { PI / 2.0 - a } else { a };
+        let a = if x < 0.0 { PI - a } else { a };
+        *o = a.copysign(y);
+    }
+    // 0/0 above: the signed zeros' cases, as fast_atan2.
+    for ((o, &y), &x) in out.iter_mut().zip(y).zip(x) {
+        if x == 0.0 && y == 0.0 {
+            *o = fast_atan2(y, x);
+        }
+    }
+}
+
+/// Per-thread scratch of a slice: c₁, c₂ and the abscissa per point
+/// (columns), sort keys, sort buffer, sorted abscissas, bucket counts.
+#[derive(Default)]
+struct SliceScratch {
+    c1: Vec<f64>,
+    c2: Vec<f64>,
+    abscissa: Vec<f64>,
+    keys: Vec<u64>,
+    buf: Vec<u64>,
+    sorted: Vec<f64>,
+    count: Vec<u32>,
+}
 
 /// Circular distance on [0, 1).
 #[inline]
@@ -365,208 +539,253 @@ impl Iterative for SphereSot {
             .vecs
             .par_iter_mut()
             .enumerate()
-            .map_init(
-                || (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()),
-                |(c, keys, buf, sorted, count): &mut SliceScratch, (k, out)| {
-                    if cancel.is_set() {
-                        return 0.0;
+            .map_init(SliceScratch::default, |sc: &mut SliceScratch, (k, out)| {
+                if cancel.is_set() {
+                    return 0.0;
+                }
+                let mut rng = seed.rng(Stream::Iteration, (u64::from(it) << 20) | k as u64);
+                // A random great circle.
+                let mut e1 = vec![0.0; d];
+                let mut e2 = vec![0.0; d];
+                unit_gaussian(&mut rng, &mut e1);
+                loop {
+                    unit_gaussian(&mut rng, &mut e2);
+                    let dot: f64 = e1.iter().zip(&e2).map(|(a, b)| a * b).sum();
+                    if dot.abs() < 0.999 {
+                        e2.iter_mut().zip(&e1).for_each(|(b, a)| *b -= dot * a);
+                        let nn = e2.iter().map(|v| v * v).sum::<f64>().sqrt();
+                        e2.iter_mut().for_each(|v| *v /= nn);
+                        break;
                     }
-                    let mut rng = seed.rng(Stream::Iteration, (u64::from(it) << 20) | k as u64);
-                    // A random great circle.
-                    let mut e1 = vec![0.0; d];
-                    let mut e2 = vec![0.0; d];
-                    unit_gaussian(&mut rng, &mut e1);
-                    loop {
-                        unit_gaussian(&mut rng, &mut e2);
-                        let dot: f64 = e1.iter().zip(&e2).map(|(a, b)| a * b).sum();
-                        if dot.abs() < 0.999 {
-                            e2.iter_mut().zip(&e1).for_each(|(b, a)| *b -= dot * a);
-                            let nn = e2.iter().map(|v| v * v).sum::<f64>().sqrt();
-                            e2.iter_mut().for_each(|v| *v /= nn);
-                            break;
-                        }
+                }
+                let (c1s, c2s, ss) = (&mut sc.c1, &mut sc.c2, &mut sc.abscissa);
+                c1s.clear();
+                c2s.clear();
+                let dots = |p: &[f64]| -> (f64, f64) {
+                    if d == 3 {
+                        (
+                            p[0] * e1[0] + p[1] * e1[1] + p[2] * e1[2],
+                            p[0] * e2[0] + p[1] * e2[1] + p[2] * e2[2],
+                        )
+                    } else {
+                        (
+                            p.iter().zip(&e1).map(|(a, b)| a * b).sum(),
+                            p.iter().zip(&e2).map(|(a, b)| a * b).sum(),
+                        )
                     }
-                    let abscissa = |p: &[f64]| -> (f64, f64, f64) {
-                        let (c1, c2) = if d == 3 {
-                            (
-                                p[0] * e1[0] + p[1] * e1[1] + p[2] * e1[2],
-                                p[0] * e2[0] + p[1] * e2[1] + p[2] * e2[2],
-                            )
-                        } else {
-                            (
-                                p.iter().zip(&e1).map(|(a, b)| a * b).sum(),
-                                p.iter().zip(&e2).map(|(a, b)| a * b).sum(),
-                            )
-                        };
-                        ((PI + fast_atan2(c2, c1)) / (2.0 * PI), c1, c2)
-                    };
-                    c.clear();
-                    keys.clear();
-                    for (j, p) in pts_ref.chunks_exact(d).enumerate() {
-                        let (s, c1, c2) = abscissa(p);
-                        c.push((s, c1, c2));
-                        keys.push(crate::ot::sliced::pack_key(s, j, mask));
+                };
+                for p in pts_ref.chunks_exact(d) {
+                    let (c1, c2) = dots(p);
+                    c1s.push(c1);
+                    c2s.push(c2);
+                }
+                if antipodal {
+                    let mut neg = vec![0.0; d];
+                    for p in pts_ref.chunks_exact(d) {
+                        neg.iter_mut().zip(p).for_each(|(a, b)| *a = -b);
+                        let (c1, c2) = dots(&neg);
+                        c1s.push(c1);
+                        c2s.push(c2);
                     }
-                    if antipodal {
-                        let mut neg = vec![0.0; d];
-                        for (j, p) in pts_ref.chunks_exact(d).enumerate() {
-                            neg.iter_mut().zip(p).for_each(|(a, b)| *a = -b);
-                            let (s, c1, c2) = abscissa(&neg);
-                            c.push((s, c1, c2));
-                            keys.push(crate::ot::sliced::pack_key(s, n + j, mask));
-                        }
+                }
+                // Abscissas (π + atan2(c₂, c₁)) / 2π and their keys, by columns
+                // (vectorised; the same values as point by point).
+                ss.clear();
+                ss.resize(nn, 0.0);
+                fast_atan2_slices(c2s, c1s, ss);
+                ss.iter_mut().for_each(|s| *s = (PI + *s) / (2.0 * PI));
+                let keys = &mut sc.keys;
+                keys.clear();
+                keys.extend(
+                    ss.iter()
+                        .enumerate()
+                        .map(|(j, &s)| crate::ot::sliced::pack_key(s, j, mask)),
+                );
+                // Keys are distinct: any sort gives the same order.
+                crate::ot::sliced::sort_keys(keys, &mut sc.buf, &mut sc.count);
+                let keys = &sc.keys[..];
+                let (c1s, c2s, ss) = (&sc.c1[..], &sc.c2[..], &sc.abscissa[..]);
+                let abscissa = |p: &[f64]| -> f64 {
+                    let (c1, c2) = dots(p);
+                    (PI + fast_atan2(c2, c1)) / (2.0 * PI)
+                };
+                let sorted = &mut sc.sorted;
+                sorted.clear();
+                sorted.extend(keys.iter().map(|&key| ss[(key & mask) as usize]));
+                let sorted = &sorted[..];
+                // Targets (sorted abscissas) and the cyclic shift.
+                let theta: Vec<f64> = match target {
+                    SphereTarget::Uniform => {
+                        let alpha = sorted
+                            .iter()
+                            .enumerate()
+                            .map(|(r, &s)| s - (r as f64 + 0.5) / nn as f64)
+                            .sum::<f64>()
+                            / nn as f64;
+                        sorted
+                            .iter()
+                            .enumerate()
+                            .map(|(r, &s)| (r as f64 + 0.5) / nn as f64 + alpha - s)
+                            .collect()
                     }
-                    // Keys are distinct: any sort gives the same order.
-                    crate::ot::sliced::sort_keys(keys, buf, count);
-                    sorted.clear();
-                    sorted.extend(keys.iter().map(|&key| c[(key & mask) as usize].0));
-                    let sorted = &sorted[..];
-                    // Targets (sorted abscissas) and the cyclic shift.
-                    let theta: Vec<f64> = match target {
-                        SphereTarget::Uniform => {
-                            let alpha = sorted
-                                .iter()
-                                .enumerate()
-                                .map(|(r, &s)| s - (r as f64 + 0.5) / nn as f64)
-                                .sum::<f64>()
-                                / nn as f64;
-                            sorted
-                                .iter()
-                                .enumerate()
-                                .map(|(r, &s)| (r as f64 + 0.5) / nn as f64 + alpha - s)
-                                .collect()
-                        }
-                        SphereTarget::Samples(t) => {
-                            let tm = (t.len() / d) as u64;
-                            let mut tk: Vec<f64> = (0..nn)
-                                .map(|_| {
-                                    let j = next_below(&mut rng, tm) as usize;
-                                    let q = &t[j * d..(j + 1) * d];
-                                    if antipodal && next_f64(&mut rng) < 0.5 {
-                                        let neg: Vec<f64> = q.iter().map(|v| -v).collect();
-                                        abscissa(&neg).0
-                                    } else {
-                                        abscissa(q).0
-                                    }
-                                })
-                                .collect();
-                            tk.sort_unstable_by(f64::total_cmp);
-                            let cost = |shift: i64| -> f64 {
-                                (0..nn)
-                                    .map(|r| {
-                                        let j = (r as i64 + shift).rem_euclid(nn as i64) as usize;
-                                        let dd = circ(sorted[r] - tk[j]);
-                                        dd * dd
-                                    })
-                                    .sum()
-                            };
-                            let mean =
-                                sorted.iter().zip(&tk).map(|(s, t)| s - t).sum::<f64>() / nn as f64;
-                            let k0 = -(mean * nn as f64).round() as i64;
-                            let best = (k0 - 3..=k0 + 3)
-                                .chain(std::iter::once(0))
-                                .map(|sh| (cost(sh), sh))
-                                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
-                                .map_or(0, |b| b.1);
+                    SphereTarget::Samples(t) => {
+                        let tm = (t.len() / d) as u64;
+                        let mut tk: Vec<f64> = (0..nn)
+                            .map(|_| {
+                                let j = next_below(&mut rng, tm) as usize;
+                                let q = &t[j * d..(j + 1) * d];
+                                if antipodal && next_f64(&mut rng) < 0.5 {
+                                    let neg: Vec<f64> = q.iter().map(|v| -v).collect();
+                                    abscissa(&neg)
+                                } else {
+                                    abscissa(q)
+                                }
+                            })
+                            .collect();
+                        tk.sort_unstable_by(f64::total_cmp);
+                        let cost = |shift: i64| -> f64 {
                             (0..nn)
                                 .map(|r| {
-                                    let j = (r as i64 + best).rem_euclid(nn as i64) as usize;
-                                    let mut dd = tk[j] - sorted[r];
-                                    dd -= dd.round();
-                                    dd
+                                    let j = (r as i64 + shift).rem_euclid(nn as i64) as usize;
+                                    let dd = circ(sorted[r] - tk[j]);
+                                    dd * dd
                                 })
-                                .collect()
-                        }
-                    };
-                    // Per-point tangent vectors θ·(−c₂ e₁ + c₁ e₂) with θ in radians.
-                    let mut cost = 0.0;
-                    for (r, &key) in keys.iter().enumerate() {
-                        let i = (key & mask) as usize;
-                        let mut dt = theta[r];
-                        // Wrap to [−½, ½) by branches (`round` is a libm call).
-                        if dt >= 0.5 {
-                            dt -= 1.0;
-                        } else if dt < -0.5 {
-                            dt += 1.0;
-                        }
-                        let ang = 2.0 * PI * dt;
-                        cost += ang * ang;
-                        let (_, c1, c2) = c[i];
-                        let o = &mut out[i * d..(i + 1) * d];
-                        for q in 0..d {
-                            o[q] = ang * (-c2 * e1[q] + c1 * e2[q]);
-                        }
+                                .sum()
+                        };
+                        let mean =
+                            sorted.iter().zip(&tk).map(|(s, t)| s - t).sum::<f64>() / nn as f64;
+                        let k0 = -(mean * nn as f64).round() as i64;
+                        let best = (k0 - 3..=k0 + 3)
+                            .chain(std::iter::once(0))
+                            .map(|sh| (cost(sh), sh))
+                            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+                            .map_or(0, |b| b.1);
+                        (0..nn)
+                            .map(|r| {
+                                let j = (r as i64 + best).rem_euclid(nn as i64) as usize;
+                                let mut dd = tk[j] - sorted[r];
+                                dd -= dd.round();
+                                dd
+                            })
+                            .collect()
                     }
-                    cost
-                },
-            )
+                };
+                // Per-point tangent vectors θ·(−c₂ e₁ + c₁ e₂) with θ in radians.
+                let mut cost = 0.0;
+                for (r, &key) in keys.iter().enumerate() {
+                    let i = (key & mask) as usize;
+                    let mut dt = theta[r];
+                    // Wrap to [−½, ½) by branches (`round` is a libm call).
+                    if dt >= 0.5 {
+                        dt -= 1.0;
+                    } else if dt < -0.5 {
+                        dt += 1.0;
+                    }
+                    let ang = 2.0 * PI * dt;
+                    cost += ang * ang;
+                    let (c1, c2) = (c1s[i], c2s[i]);
+                    let o = &mut out[i * d..(i + 1) * d];
+                    for q in 0..d {
+                        o[q] = ang * (-c2 * e1[q] + c1 * e2[q]);
+                    }
+                }
+                cost
+            })
             .collect();
         cancel.check()?;
         let sliced_cost: f64 = costs.iter().sum();
         let aggregate = self.aggregate;
         let step = st.eps;
         let vecs_ref = &st.vecs;
-        let max_move = st
-            .pts
-            .par_chunks_exact_mut(d)
-            .enumerate()
-            .map_init(
-                || {
-                    (
-                        vec![0.0; d],
-                        vec![0.0; if antipodal { 2 * m * d } else { m * d }],
-                    )
-                },
-                |(g, v), (i, p)| {
-                    if cancel.is_set() {
-                        return 0.0;
-                    }
-                    // Gather this point's per-slice vectors (and, in P^{d−1},
-                    // the negated vectors of its antipode).
-                    for (k, sl) in vecs_ref.iter().enumerate() {
-                        if d == 3 {
-                            // Three loads and stores, not a memcpy call.
-                            let (a, o) = (&sl[i * 3..i * 3 + 3], &mut v[k * 3..k * 3 + 3]);
+        let max_move = if d == 3 && !antipodal && aggregate == Aggregate::Median {
+            // Two points at a time: their medians in the two SIMD lanes.
+            st.pts
+                .par_chunks_mut(6)
+                .enumerate()
+                .map_init(
+                    || vec![0.0; 6 * m],
+                    |v, (c, pp)| {
+                        if cancel.is_set() {
+                            return 0.0;
+                        }
+                        let i = 2 * c;
+                        if pp.len() < 6 {
+                            for (k, sl) in vecs_ref.iter().enumerate() {
+                                v[k * 3..k * 3 + 3].copy_from_slice(&sl[i * 3..i * 3 + 3]);
+                            }
+                            let mut g = [0.0; 3];
+                            geometric_median(&v[..3 * m], 3, &mut g);
+                            return exp_step(pp, &mut g, step);
+                        }
+                        // Row k, coordinate q, point l at v[6k + 2q + l].
+                        for (k, sl) in vecs_ref.iter().enumerate() {
+                            let (a, o) = (&sl[i * 3..i * 3 + 6], &mut v[k * 6..k * 6 + 6]);
                             o[0] = a[0];
-                            o[1] = a[1];
-                            o[2] = a[2];
-                        } else {
-                            v[k * d..(k + 1) * d].copy_from_slice(&sl[i * d..(i + 1) * d]);
+                            o[1] = a[3];
+                            o[2] = a[1];
+                            o[3] = a[4];
+                            o[4] = a[2];
+                            o[5] = a[5];
                         }
-                        if antipodal {
-                            let a = &sl[(i + n) * d..(i + n + 1) * d];
-                            for q in 0..d {
-                                v[(m + k) * d + q] = -a[q];
+                        let mut g = [[0.0; 3]; 2];
+                        geometric_median3_x2(v, &mut g);
+                        let (pa, pb) = pp.split_at_mut(3);
+                        let [ga, gb] = &mut g;
+                        exp_step(pa, ga, step).max(exp_step(pb, gb, step))
+                    },
+                )
+                .reduce(|| 0.0, f64::max)
+        } else {
+            st.pts
+                .par_chunks_exact_mut(d)
+                .enumerate()
+                .map_init(
+                    || {
+                        (
+                            vec![0.0; d],
+                            vec![0.0; if antipodal { 2 * m * d } else { m * d }],
+                        )
+                    },
+                    |(g, v), (i, p)| {
+                        if cancel.is_set() {
+                            return 0.0;
+                        }
+                        // Gather this point's per-slice vectors (and, in P^{d−1},
+                        // the negated vectors of its antipode).
+                        for (k, sl) in vecs_ref.iter().enumerate() {
+                            if d == 3 {
+                                // Three loads and stores, not a memcpy call.
+                                let (a, o) = (&sl[i * 3..i * 3 + 3], &mut v[k * 3..k * 3 + 3]);
+                                o[0] = a[0];
+                                o[1] = a[1];
+                                o[2] = a[2];
+                            } else {
+                                v[k * d..(k + 1) * d].copy_from_slice(&sl[i * d..(i + 1) * d]);
+                            }
+                            if antipodal {
+                                let a = &sl[(i + n) * d..(i + n + 1) * d];
+                                for q in 0..d {
+                                    v[(m + k) * d + q] = -a[q];
+                                }
                             }
                         }
-                    }
-                    let (g, v) = (&mut g[..], &v[..]);
-                    match aggregate {
-                        Aggregate::Median => geometric_median(v, d, g),
-                        Aggregate::Mean => {
-                            g.iter_mut().for_each(|x| *x = 0.0);
-                            let rows = (v.len() / d) as f64;
-                            for row in v.chunks_exact(d) {
-                                g.iter_mut().zip(row).for_each(|(a, b)| *a += b / rows);
+                        let (g, v) = (&mut g[..], &v[..]);
+                        match aggregate {
+                            Aggregate::Median => geometric_median(v, d, g),
+                            Aggregate::Mean => {
+                                g.iter_mut().for_each(|x| *x = 0.0);
+                                let rows = (v.len() / d) as f64;
+                                for row in v.chunks_exact(d) {
+                                    g.iter_mut().zip(row).for_each(|(a, b)| *a += b / rows);
+                                }
                             }
                         }
-                    }
-                    // Keep the step tangent, then Exp_x(step · g).
-                    let dot: f64 = g.iter().zip(p.iter()).map(|(a, b)| a * b).sum();
-                    g.iter_mut().zip(p.iter()).for_each(|(a, b)| *a -= dot * b);
-                    let len = g.iter().map(|a| a * a).sum::<f64>().sqrt() * step;
-                    if len > 0.0 {
-                        let (s, c) = len.sin_cos();
-                        for (x, a) in p.iter_mut().zip(g.iter()) {
-                            *x = c * *x + s * (a * step / len);
-                        }
-                        let nn = p.iter().map(|x| x * x).sum::<f64>().sqrt();
-                        p.iter_mut().for_each(|x| *x /= nn);
-                    }
-                    len
-                },
-            )
-            .reduce(|| 0.0, f64::max);
+                        // Keep the step tangent, then Exp_x(step · g).
+                        exp_step(p, g, step)
+                    },
+                )
+                .reduce(|| 0.0, f64::max)
+        };
         // A set `cancel` skipped the remaining points.
         cancel.check()?;
         st.eps *= 0.999;
@@ -600,6 +819,74 @@ impl Iterative for SphereSot {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn paired_geometric_median_is_the_scalar_one_bit_for_bit() {
+        let mut rng = Seed(9).rng(Stream::Start, 0);
+        for case in 0..400 {
+            let k = [1, 2, 3, 7, 32, 33][case % 6];
+            let mut rows = [vec![0.0; 3 * k], vec![0.0; 3 * k]];
+            for (l, r) in rows.iter_mut().enumerate() {
+                let scale = if case % 7 == 3 && l == 1 { 0.0 } else { 1e-3 };
+                for x in r.iter_mut() {
+                    *x = scale * (2.0 * next_f64(&mut rng) - 1.0);
+                }
+                if case % 5 == 2 {
+                    // Repeated rows: distances at the floor.
+                    let first = [r[0], r[1], r[2]];
+                    for row in r.chunks_exact_mut(3) {
+                        row.copy_from_slice(&first);
+                    }
+                }
+            }
+            let mut v = vec![0.0; 6 * k];
+            for j in 0..3 * k {
+                v[2 * j] = rows[0][j];
+                v[2 * j + 1] = rows[1][j];
+            }
+            let mut got = [[0.0; 3]; 2];
+            geometric_median3_x2(&v, &mut got);
+            for (l, r) in rows.iter().enumerate() {
+                let mut want = [0.0; 3];
+                geometric_median(r, 3, &mut want);
+                for q in 0..3 {
+                    assert_eq!(
+                        got[l][q].to_bits(),
+                        want[q].to_bits(),
+                        "case {case} lane {l}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn fast_atan2_slices_is_fast_atan2_bit_for_bit() {
+        let mut rng = Seed(5).rng(Stream::Start, 0);
+        let (mut ys, mut xs) = (Vec::new(), Vec::new());
+        for i in 0..20000 {
+            let (u, v) = (next_f64(&mut rng), next_f64(&mut rng));
+            let (y, x) = match i % 8 {
+                0 => (0.0, 2.0 * v - 1.0),
+                1 => (2.0 * u - 1.0, -0.0),
+                2 => (u, u),
+                3 => (-u, u),
+                4 => (u * 1e-300, -v),
+                _ => (2.0 * u - 1.0, 2.0 * v - 1.0),
+            };
+            ys.push(y);
+            xs.push(x);
+        }
+        for (y, x) in [(0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0)] {
+            ys.push(y);
+            xs.push(x);
+        }
+        let mut out = vec![0.0; ys.len()];
+        fast_atan2_slices(&ys, &xs, &mut out);
+        for ((&y, &x), &o) in ys.iter().zip(&xs).zip(&out) {
+            assert_eq!(o.to_bits(), fast_atan2(y, x).to_bits(), "({y}, {x})");
+        }
+    }
 
     #[test]
     fn fast_atan2_matches_libm() {
