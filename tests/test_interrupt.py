@@ -34,10 +34,12 @@ LATENCY = 0.5
 EXIT = 5.0
 #: Seconds the call runs before SIGINT.
 DELAY = 1.0
-#: Cases signalled later, in a phase the first second does not reach.
-LATE = {
-    # The damped-Newton steps of BNOT (CG solves) after the first diagrams.
+#: Cases signalled at another time than DELAY.
+DELAYS = {
+    # Later: the damped-Newton steps of BNOT (CG solves) after the first diagrams.
     "bnot_newton": 4.0,
+    # Sooner: 3^15 rows of 4 factors now take under a second on a quiet machine.
+    "orthogonal_array": 0.4,
 }
 
 _BIG = "10**6"  # an iteration budget that is never reached
@@ -122,7 +124,7 @@ def test_ctrl_c_stops_promptly(name):
     try:
         assert p.stdout is not None
         assert p.stdout.readline().strip() == "ready", p.stderr.read() if p.stderr else ""
-        delay = LATE.get(name, DELAY)
+        delay = DELAYS.get(name, DELAY)
         time.sleep(delay)
         assert p.poll() is None, f"{name} finished within {delay} s: raise its size"
         p.send_signal(signal.SIGINT)

@@ -557,8 +557,8 @@ pub fn permute_levels_with(d: &mut Design, seed: Seed, cancel: Cancel<'_>) -> Re
     let s = d.levels as usize;
     let factors = d.factors;
     let perms: Vec<Vec<usize>> = (0..factors)
-        .map(|c| shuffled(&mut seed.rng(Stream::Axis, c as u64), s))
-        .collect();
+        .map(|c| shuffled(&mut seed.rng(Stream::Axis, c as u64), s, cancel))
+        .collect::<Result<_, _>>()?;
     d.data
         .par_chunks_mut(factors * ROWS_PER_POLL)
         .try_for_each(|block| {
@@ -572,17 +572,21 @@ pub fn permute_levels_with(d: &mut Design, seed: Seed, cancel: Cancel<'_>) -> Re
         })
 }
 
-fn shuffled(rng: &mut Pcg64Mcg, n: usize) -> Vec<usize> {
+fn shuffled(rng: &mut Pcg64Mcg, n: usize, cancel: Cancel<'_>) -> Result<Vec<usize>, Error> {
     let mut p: Vec<usize> = (0..n).collect();
-    shuffle(rng, &mut p);
-    p
+    shuffle(rng, &mut p, cancel)?;
+    Ok(p)
 }
 
-fn shuffle(rng: &mut Pcg64Mcg, p: &mut [usize]) {
+/// Fisher–Yates, polling `cancel` every [`ROWS_PER_POLL`] swaps (the
+/// sub-strata of 3^15 rows are shuffles of 4.8 million: 0.6 s unpolled).
+fn shuffle(rng: &mut Pcg64Mcg, p: &mut [usize], cancel: Cancel<'_>) -> Result<(), Error> {
     for i in (1..p.len()).rev() {
+        poll(i, cancel)?;
         let j = next_below(rng, i as u64 + 1) as usize;
         p.swap(i, j);
     }
+    Ok(())
 }
 
 /// Where a point lies inside its stratum.
@@ -700,7 +704,7 @@ fn points_with_cancel(
                         perm.extend(0..m);
                     }
                 } else if offset == Offset::CorrelatedMultiJittered {
-                    let shared = shuffled(&mut sel, m);
+                    let shared = shuffled(&mut sel, m, cancel)?;
                     for _ in 0..s {
                         perm.extend_from_slice(&shared);
                     }
@@ -708,7 +712,7 @@ fn points_with_cancel(
                     for _ in 0..s {
                         let start = perm.len();
                         perm.extend(0..m);
-                        shuffle(&mut sel, &mut perm[start..]);
+                        shuffle(&mut sel, &mut perm[start..], cancel)?;
                     }
                 }
                 cancel.check()?;
