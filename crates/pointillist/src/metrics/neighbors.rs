@@ -301,15 +301,23 @@ fn nn_distinct(
     let (n, dim) = (points.n(), points.dim);
     let d: Vec<f64> = if (4..=KD_MAX_DIM).contains(&dim) && n >= 64 {
         let tree = KdTree::new(points);
-        (0..n)
+        // Queries in tree order (neighbouring queries share the cache), each
+        // written to its original slot.
+        let mut out = vec![0.0; n];
+        let near: Vec<f64> = (0..n)
             .into_par_iter()
-            .map(|i| {
+            .with_min_len(256)
+            .map(|q| {
                 if cancel.is_set() {
                     return f64::NAN;
                 }
-                tree.nearest(points.point(i), i as u32, toroidal).sqrt()
+                tree.nearest(q, toroidal).sqrt()
             })
-            .collect()
+            .collect();
+        for (q, v) in near.into_iter().enumerate() {
+            out[tree.idx[q] as usize] = v;
+        }
+        out
     } else if dim <= NN_GRID_MAX_DIM && n >= 64 {
         let g = ((n as f64 / 2.0).powf(1.0 / dim as f64) as usize).max(1);
         let grid = CellGrid::new(points, g);
@@ -361,13 +369,98 @@ pub(crate) struct KdTree {
     nodes: Vec<KdNode>,
     /// `2·dim` box bounds per node: mins then maxes.
     boxes: Vec<f64>,
+    /// The leaves' points again, axis-major in blocks of [`LANES`] (block
+    /// `b`, axis `k`, lane `l` at `(b·dim + k)·LANES + l`; lanes past a
+    /// leaf's end hold 0 and are never read), so the distances from one
+    /// point to a block vectorise.
+    soa: Vec<f64>,
 }
+
+/// Points per block of a leaf (leaves hold at most 8 distinct points).
+pub(crate) const LANES: usize = 8;
 
 struct KdNode {
     lo: u32,
     hi: u32,
     left: u32,
     right: u32,
+    /// A leaf's first block in `soa`.
+    blk: u32,
+}
+
+/// A block of up to [`LANES`] points of one leaf: tree positions
+/// `q0..q0 + len`.
+#[derive(Clone, Copy)]
+pub(crate) struct Block {
+    blk: u32,
+    q0: u32,
+    len: u32,
+}
+
+impl Block {
+    /// The tree positions of the block's points.
+    pub(crate) fn range(&self) -> std::ops::Range<usize> {
+        self.q0 as usize..(self.q0 + self.len) as usize
+    }
+}
+
+/// Calls `$f::<D, T>($args)` for the dimension `D = $dim` (4..=8) and
+/// `T = $toroidal`, compiled for AVX-512 or AVX2 where the CPU has it (the
+/// same operations in the same order: no FMA contraction, identical results).
+macro_rules! dispatch {
+    ($dim:expr, $toroidal:expr, $f:ident, $avx2:ident, $avx512:ident, ($($arg:expr),*)) => {{
+        #[cfg(target_arch = "x86_64")]
+        let (wide, wider) = (
+            std::arch::is_x86_feature_detected!("avx2"),
+            std::arch::is_x86_feature_detected!("avx512f"),
+        );
+        macro_rules! one {
+            ($d:literal, $t:literal) => {{
+                #[cfg(target_arch = "x86_64")]
+                if wider {
+                    // SAFETY: AVX-512 F was detected at run time just above.
+                    return unsafe { $avx512::<$d, $t>($($arg),*) };
+                }
+                #[cfg(target_arch = "x86_64")]
+                if wide {
+                    // SAFETY: AVX2 was detected at run time just above.
+                    return unsafe { $avx2::<$d, $t>($($arg),*) };
+                }
+                return $f::<$d, $t>($($arg),*);
+            }};
+        }
+        match ($dim, $toroidal) {
+            (4, false) => one!(4, false),
+            (5, false) => one!(5, false),
+            (6, false) => one!(6, false),
+            (7, false) => one!(7, false),
+            (8, false) => one!(8, false),
+            (4, true) => one!(4, true),
+            (5, true) => one!(5, true),
+            (6, true) => one!(6, true),
+            (7, true) => one!(7, true),
+            (8, true) => one!(8, true),
+            _ => unreachable!("the k-d tree serves 4..=8 dimensions"),
+        }
+    }};
+}
+
+/// Lower bound of the squared distance from `p` to the box `lo..hi`
+/// (`b` = mins then maxes), the per-axis gap taken round the circle when `T`.
+/// Branch free: with `a = lo − x`, `b = x − hi` the gap is `max(a, b, 0)`
+/// in the cube and `max(0, min(max(a, b), 1 + min(a, b)))` on the torus.
+#[inline(always)]
+fn gap<const T: bool>(a: f64, b: f64) -> f64 {
+    let mut g = if a > b { a } else { b };
+    if T {
+        let o = 1.0 + if a < b { a } else { b };
+        g = if o < g { o } else { g };
+    }
+    if g > 0.0 {
+        g
+    } else {
+        0.0
+    }
 }
 
 impl KdTree {
@@ -391,6 +484,7 @@ impl KdTree {
             pts: Vec::new(),
             nodes: Vec::new(),
             boxes: Vec::new(),
+            soa: Vec::new(),
         };
         t.build(points, 0, n, cancel);
         t.pts = t
@@ -398,7 +492,211 @@ impl KdTree {
             .iter()
             .flat_map(|&i| points.point(i as usize).iter().copied())
             .collect();
+        let mut blocks = 0u32;
+        for c in 0..t.nodes.len() {
+            let (lo, hi) = (t.nodes[c].lo as usize, t.nodes[c].hi as usize);
+            if t.nodes[c].left != 0 {
+                continue;
+            }
+            t.nodes[c].blk = blocks;
+            for q0 in (lo..hi).step_by(LANES) {
+                for k in 0..dim {
+                    for q in q0..q0 + LANES {
+                        t.soa.push(if q < hi { t.pts[q * dim + k] } else { 0.0 });
+                    }
+                }
+                blocks += 1;
+            }
+        }
         t
+    }
+
+    /// The blocks of all leaves, in tree order.
+    pub(crate) fn blocks(&self) -> Vec<Block> {
+        let mut out = Vec::new();
+        let mut stack = vec![0u32];
+        while let Some(c) = stack.pop() {
+            let node = &self.nodes[c as usize];
+            if node.left == 0 {
+                for (b, q0) in (node.lo..node.hi).step_by(LANES).enumerate() {
+                    out.push(Block {
+                        blk: node.blk + b as u32,
+                        q0,
+                        len: (node.hi - q0).min(LANES as u32),
+                    });
+                }
+                continue;
+            }
+            stack.push(node.right);
+            stack.push(node.left);
+        }
+        out
+    }
+
+    /// The original index of the point at tree position `q`.
+    #[inline]
+    pub(crate) fn index(&self, q: usize) -> u32 {
+        self.idx[q]
+    }
+
+    /// The coordinates of the point at tree position `q`.
+    #[inline]
+    pub(crate) fn coords(&self, q: usize) -> &[f64] {
+        &self.pts[q * self.dim..(q + 1) * self.dim]
+    }
+
+    /// Squared distances from `p` to the points of block `blk` (the same
+    /// sums as [`dist2`], lane by lane).
+    #[inline(always)]
+    fn block_d2<const D: usize, const T: bool>(&self, blk: usize, p: &[f64; D]) -> [f64; LANES] {
+        let s = &self.soa[blk * D * LANES..(blk + 1) * D * LANES];
+        let mut acc = [0.0f64; LANES];
+        for (k, &x) in p.iter().enumerate() {
+            let row: &[f64; LANES] = s[k * LANES..(k + 1) * LANES].try_into().unwrap();
+            for (a, &y) in acc.iter_mut().zip(row) {
+                // `delta` as a plain select (no NaN here): the same value.
+                let mut d = (y - x).abs();
+                if T {
+                    let o = 1.0 - d;
+                    d = if o < d { o } else { d };
+                }
+                *a += d * d;
+            }
+        }
+        acc
+    }
+
+    /// Lower bound of the squared distance from `p` to node `c`'s box (see [`gap`]).
+    #[inline(always)]
+    fn box_d2<const D: usize, const T: bool>(&self, c: usize, p: &[f64; D]) -> f64 {
+        let b = &self.boxes[2 * D * c..2 * D * (c + 1)];
+        let mut s = 0.0;
+        for k in 0..D {
+            let g = gap::<T>(b[k] - p[k], p[k] - b[D + k]);
+            s += g * g;
+        }
+        s
+    }
+
+    /// [`KdTree::box_d2`] for the points of block `blk`, lane by lane.
+    #[inline(always)]
+    fn group_box_d2<const D: usize, const T: bool>(&self, c: usize, blk: usize) -> [f64; LANES] {
+        let b = &self.boxes[2 * D * c..2 * D * (c + 1)];
+        let s = &self.soa[blk * D * LANES..(blk + 1) * D * LANES];
+        let mut acc = [0.0f64; LANES];
+        for k in 0..D {
+            let (lo, hi) = (b[k], b[D + k]);
+            let row: &[f64; LANES] = s[k * LANES..(k + 1) * LANES].try_into().unwrap();
+            for (a, &x) in acc.iter_mut().zip(row) {
+                let g = gap::<T>(lo - x, x - hi);
+                *a += g * g;
+            }
+        }
+        acc
+    }
+
+    /// Calls `f(qa, qb, d2)` for every pair of tree positions `qa < qb`
+    /// with `qa` in `block` and squared distance `d2 <= reach2` (the [`dist2`]
+    /// value), in a fixed order: depth first, left before right, the
+    /// block's points in turn at each leaf. The points of the block
+    /// descend the tree together, so a node is pruned once for all of them
+    /// (each still by its own point-to-box distance).
+    pub(crate) fn for_each_pair_from(
+        &self,
+        block: Block,
+        reach2: f64,
+        toroidal: bool,
+        f: &mut dyn FnMut(usize, usize, f64),
+    ) {
+        fn run<const D: usize, const T: bool>(
+            t: &KdTree,
+            block: Block,
+            reach2: f64,
+            f: &mut dyn FnMut(usize, usize, f64),
+        ) {
+            t.pairs_from::<D, T>(block, reach2, f)
+        }
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        unsafe fn run_avx2<const D: usize, const T: bool>(
+            t: &KdTree,
+            block: Block,
+            reach2: f64,
+            f: &mut dyn FnMut(usize, usize, f64),
+        ) {
+            t.pairs_from::<D, T>(block, reach2, f)
+        }
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx512f")]
+        unsafe fn run_avx512<const D: usize, const T: bool>(
+            t: &KdTree,
+            block: Block,
+            reach2: f64,
+            f: &mut dyn FnMut(usize, usize, f64),
+        ) {
+            t.pairs_from::<D, T>(block, reach2, f)
+        }
+        dispatch!(
+            self.dim,
+            toroidal,
+            run,
+            run_avx2,
+            run_avx512,
+            (self, block, reach2, f)
+        )
+    }
+
+    #[inline(always)]
+    fn pairs_from<const D: usize, const T: bool>(
+        &self,
+        block: Block,
+        reach2: f64,
+        f: &mut dyn FnMut(usize, usize, f64),
+    ) {
+        let limit = reach2 * (1.0 + 1e-9);
+        let (q0, len) = (block.q0 as usize, block.len as usize);
+        let mut stack: Vec<u32> = Vec::with_capacity(64);
+        stack.push(0);
+        while let Some(c) = stack.pop() {
+            let node = &self.nodes[c as usize];
+            // Every point of the node comes before the block: no pair qa < qb.
+            if node.hi as usize <= q0 {
+                continue;
+            }
+            let bd = self.group_box_d2::<D, T>(c as usize, block.blk as usize);
+            let mut near = 0u32;
+            for (l, &v) in bd.iter().enumerate().take(len) {
+                near |= u32::from(v <= limit) << l;
+            }
+            if near == 0 {
+                continue;
+            }
+            if node.left != 0 {
+                stack.push(node.right);
+                stack.push(node.left);
+                continue;
+            }
+            let (lo, hi) = (node.lo as usize, node.hi as usize);
+            for l in 0..len {
+                if near & (1 << l) == 0 {
+                    continue;
+                }
+                let qa = q0 + l;
+                let p: &[f64; D] = self.pts[qa * D..(qa + 1) * D].try_into().unwrap();
+                for (b, qb0) in (lo..hi).step_by(LANES).enumerate() {
+                    if qb0 + LANES <= qa + 1 {
+                        continue;
+                    }
+                    let d2 = self.block_d2::<D, T>(node.blk as usize + b, p);
+                    for (m, &v) in d2.iter().enumerate().take(hi - qb0) {
+                        let qb = qb0 + m;
+                        if qb > qa && v <= reach2 {
+                            f(qa, qb, v);
+                        }
+                    }
+                }
+            }
+        }
     }
 
     fn build(&mut self, points: PointsView<'_>, lo: usize, hi: usize, cancel: Cancel<'_>) -> u32 {
@@ -409,6 +707,7 @@ impl KdTree {
             hi: hi as u32,
             left: 0,
             right: 0,
+            blk: 0,
         });
         let mut bx = vec![f64::INFINITY; dim];
         bx.extend(std::iter::repeat_n(f64::NEG_INFINITY, dim));
@@ -436,68 +735,31 @@ impl KdTree {
         me as u32
     }
 
-    /// Lower bound of the squared distance from `p` to node `c`'s box.
-    #[inline]
-    fn box_dist2(&self, c: usize, p: &[f64], toroidal: bool) -> f64 {
-        let d = self.dim;
-        let b = &self.boxes[2 * d * c..2 * d * (c + 1)];
-        let mut s = 0.0;
-        for k in 0..d {
-            let (lo, hi, x) = (b[k], b[d + k], p[k]);
-            let mut g = if x < lo {
-                lo - x
-            } else if x > hi {
-                x - hi
-            } else {
-                0.0
-            };
-            if toroidal && g > 0.0 {
-                // The other way round the circle.
-                let other = if x < lo { x + 1.0 - hi } else { lo + 1.0 - x };
-                g = g.min(other.max(0.0));
-            }
-            s += g * g;
+    /// Squared distance from the point at tree position `q` to its nearest
+    /// other point.
+    fn nearest(&self, q: usize, toroidal: bool) -> f64 {
+        fn run<const D: usize, const T: bool>(t: &KdTree, q: usize) -> f64 {
+            t.nearest_in::<D, T>(q)
         }
-        s
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        unsafe fn run_avx2<const D: usize, const T: bool>(t: &KdTree, q: usize) -> f64 {
+            t.nearest_in::<D, T>(q)
+        }
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx512f")]
+        unsafe fn run_avx512<const D: usize, const T: bool>(t: &KdTree, q: usize) -> f64 {
+            t.nearest_in::<D, T>(q)
+        }
+        dispatch!(self.dim, toroidal, run, run_avx2, run_avx512, (self, q))
     }
 
-    /// Calls `f(j, q)` for every point `j` (original index, its coordinates
-    /// `q`) whose box lies within squared distance `reach2` of `p`, in a
-    /// fixed order (depth first, left before right); `f` sees a superset of
-    /// the points within `reach2` and must test the distance itself.
-    pub(crate) fn for_each_near(
-        &self,
-        p: &[f64],
-        reach2: f64,
-        toroidal: bool,
-        mut f: impl FnMut(u32, &[f64]),
-    ) {
-        let d = self.dim;
-        let limit = reach2 * (1.0 + 1e-9);
-        let mut stack: Vec<u32> = Vec::with_capacity(64);
-        stack.push(0);
-        while let Some(c) = stack.pop() {
-            if self.box_dist2(c as usize, p, toroidal) > limit {
-                continue;
-            }
-            let node = &self.nodes[c as usize];
-            if node.left == 0 {
-                for q in node.lo as usize..node.hi as usize {
-                    f(self.idx[q], &self.pts[q * d..(q + 1) * d]);
-                }
-                continue;
-            }
-            stack.push(node.right);
-            stack.push(node.left);
-        }
-    }
-
-    /// Squared distance from `p` (the point `me`) to its nearest other point.
-    fn nearest(&self, p: &[f64], me: u32, toroidal: bool) -> f64 {
+    #[inline(always)]
+    fn nearest_in<const D: usize, const T: bool>(&self, me: usize) -> f64 {
+        let p: &[f64; D] = self.pts[me * D..(me + 1) * D].try_into().unwrap();
         let mut best = f64::INFINITY;
         let mut stack: Vec<(u32, f64)> = Vec::with_capacity(64);
         stack.push((0, 0.0));
-        let d = self.dim;
         while let Some((c, bound)) = stack.pop() {
             // Pruned only when strictly farther (a margin for the rounding of the bound).
             if bound > best * (1.0 + 1e-9) {
@@ -505,18 +767,19 @@ impl KdTree {
             }
             let node = &self.nodes[c as usize];
             if node.left == 0 {
-                for q in node.lo as usize..node.hi as usize {
-                    if self.idx[q] != me {
-                        best = best.min(dist2(p, &self.pts[q * d..(q + 1) * d], toroidal));
+                let (lo, hi) = (node.lo as usize, node.hi as usize);
+                for (b, q0) in (lo..hi).step_by(LANES).enumerate() {
+                    let d2 = self.block_d2::<D, T>(node.blk as usize + b, p);
+                    for (m, &v) in d2.iter().enumerate().take(hi - q0) {
+                        if q0 + m != me && v < best {
+                            best = v;
+                        }
                     }
                 }
                 continue;
             }
             let (l, r) = (node.left as usize, node.right as usize);
-            let (bl, br) = (
-                self.box_dist2(l, p, toroidal),
-                self.box_dist2(r, p, toroidal),
-            );
+            let (bl, br) = (self.box_d2::<D, T>(l, p), self.box_d2::<D, T>(r, p));
             // Push the farther first so the nearer is searched first.
             if bl <= br {
                 stack.push((r as u32, br));

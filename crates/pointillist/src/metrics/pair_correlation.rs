@@ -269,21 +269,8 @@ fn pair_histogram_by(
     let h = width / sigma;
     let q = (-h * h).exp();
     let m = |i: usize| mult.map_or(1.0, |m| m[i] as f64);
-    let add_pair = |hist: &mut [f64], p: &[f64], r: &[f64], copies: f64| {
-        let mut d2 = 0.0;
-        let mut w = 1.0;
-        for (&a, &b) in p.iter().zip(r) {
-            let dk = delta(a, b, cfg.toroidal);
-            d2 += dk * dk;
-            if !cfg.toroidal {
-                w *= 1.0 - dk;
-            }
-        }
-        if d2 > reach * reach {
-            return;
-        }
-        let d = d2.sqrt();
-        let weight = norm / w * copies;
+    // The kernel window of one pair at distance d, added exactly.
+    let add_kernel = |hist: &mut [f64], d: f64, weight: f64| {
         // Bins whose centre is within 5σ of d.
         let lo = (((d - 5.0 * sigma - cfg.r_min) / width - 0.5)
             .ceil()
@@ -301,6 +288,21 @@ fn pair_histogram_by(
             e *= ratio;
             ratio *= q;
         }
+    };
+    let add_pair = |hist: &mut [f64], p: &[f64], r: &[f64], copies: f64| {
+        let mut d2 = 0.0;
+        let mut w = 1.0;
+        for (&a, &b) in p.iter().zip(r) {
+            let dk = delta(a, b, cfg.toroidal);
+            d2 += dk * dk;
+            if !cfg.toroidal {
+                w *= 1.0 - dk;
+            }
+        }
+        if d2 > reach * reach {
+            return;
+        }
+        add_kernel(hist, d2.sqrt(), norm / w * copies);
     };
     // Pairs within a group of c copies: c(c−1)/2 at distance 0.
     let add_self = |hist: &mut [f64], i: usize| {
@@ -331,35 +333,68 @@ fn pair_histogram_by(
         g >= 3
     };
     if tree && !use_grid && (4..=KD_MAX_DIM).contains(&dim) && n >= 64 {
-        // Range search by the k-d tree: for each i (fixed ranges of i per
-        // task), the j > i whose box is within `reach`, in the tree's fixed
-        // order, so the sums do not depend on the thread count.
+        // Range search by the k-d tree: for each block of 8 points in tree
+        // order (fixed ranges of blocks per task), the later points within
+        // `reach`, in the tree's fixed order, so the sums do not depend on
+        // the thread count.
         let tree = KdTree::new_with(points, cancel)?;
         let reach2 = reach * reach;
-        let t = tasks(n);
-        let per = n.div_ceil(t);
-        let parts: Vec<Vec<f64>> = (0..t)
+        let blocks = tree.blocks();
+        let fine = FineBins::new(cfg, radii, width);
+        let slots = fine.as_ref().map_or(0, |f| f.count * SLOTS * MOMENTS);
+        let t = blocks
+            .len()
+            .min(((1usize << 21) / (slots + bins)).clamp(1, MAX_TASKS))
+            .max(1);
+        let per = blocks.len().div_ceil(t);
+        let parts: Vec<(Vec<f64>, Vec<f64>)> = (0..t)
             .into_par_iter()
             .map(|b| {
                 let mut hist = vec![0.0; bins];
-                for i in b * per..((b + 1) * per).min(n) {
+                let mut mom = vec![0.0; slots];
+                let mut add = |hist: &mut Vec<f64>, d: f64, w: f64, copies: f64| match &fine {
+                    Some(f) => f.add(&mut mom, d, copies / w, |d, v| add_kernel(hist, d, norm * v)),
+                    None => add_kernel(hist, d, norm / w * copies),
+                };
+                for blk in &blocks[(b * per).min(blocks.len())..((b + 1) * per).min(blocks.len())] {
                     if cancel.is_set() {
                         break;
                     }
-                    add_self(&mut hist, i);
-                    let p = points.point(i);
-                    let mi = m(i);
-                    tree.for_each_near(p, reach2, cfg.toroidal, |j, q| {
-                        let j = j as usize;
-                        if j > i {
-                            add_pair(&mut hist, p, q, mi * m(j));
+                    for qa in blk.range() {
+                        let c = m(tree.index(qa) as usize);
+                        if c > 1.0 {
+                            add(&mut hist, 0.0, 1.0, c * (c - 1.0) / 2.0);
                         }
+                    }
+                    tree.for_each_pair_from(*blk, reach2, cfg.toroidal, &mut |qa, qb, d2| {
+                        let mut w = 1.0;
+                        if !cfg.toroidal {
+                            for (&a, &b) in tree.coords(qa).iter().zip(tree.coords(qb)) {
+                                w *= 1.0 - delta(a, b, false);
+                            }
+                        }
+                        let copies = m(tree.index(qa) as usize) * m(tree.index(qb) as usize);
+                        add(&mut hist, d2.sqrt(), w, copies);
                     });
                 }
-                hist
+                (hist, mom)
             })
             .collect();
-        return reduce(parts);
+        cancel.check()?;
+        let mut hist = vec![0.0; bins];
+        let mut mom = vec![0.0; slots];
+        for (h, mo) in parts {
+            for (x, y) in hist.iter_mut().zip(h) {
+                *x += y;
+            }
+            for (x, y) in mom.iter_mut().zip(mo) {
+                *x += y;
+            }
+        }
+        if let Some(f) = &fine {
+            f.expand(&mom, radii, norm, &mut hist);
+        }
+        return Ok(hist);
     }
     if !use_grid {
         let t = tasks(n);
@@ -452,6 +487,149 @@ fn pair_histogram_by(
         })
         .collect();
     reduce(parts)
+}
+
+/// Moments kept per fine bin: `Σ v·t^k` for `k < MOMENTS`.
+const MOMENTS: usize = 8;
+/// Sub-bins per fine bin: where the first and last bin of the kernel
+/// window change inside it (each at most once).
+const SLOTS: usize = 4;
+/// The largest |t| binned: fine bins of σ/8 at most.
+const TAU: f64 = 1.0 / 16.0;
+
+/// Pair distances binned into fine bins of width `h ≤ min(σ/8, Δ/2)` with
+/// the moments `M_k = Σ v·t^k` of the offsets `t = (d − c_j)/σ` from the
+/// fine-bin centre `c_j` (`|t| ≤ 1/16`), split where the window's first or
+/// last bin changes, so each sub-bin's pairs share one window. The kernel
+/// sum is rebuilt from the generating function of the Hermite polynomials,
+/// `exp(−(x − t)²/2) = exp(−x²/2) Σ_k He_k(x) t^k / k!` with
+/// `x = (r_b − c_j)/σ`; by Cramér's bound `|He_k(x)| e^{−x²/4} ≤ 1.0865 √k!`
+/// the terms k ≥ 8 left out weigh at most `1.0865 · 16^{−8} / √8! ·
+/// (1 + 1e-2) < 1.4e-12` of a pair's kernel peak. So each bin's sum is
+/// within `1.4e-12 · norm · Σ v` (over the pairs within 5σ of `r_b`) of
+/// the exact one, plus rounding; a pair the bins cannot place (|t| past
+/// 1/16 by rounding, or a window that changes twice) is added exactly.
+struct FineBins {
+    r0: f64,
+    inv_h: f64,
+    inv_sigma: f64,
+    count: usize,
+    centre: Vec<f64>,
+    /// The window's first and last bin at the fine bin's left edge.
+    lo0: Vec<usize>,
+    hi0: Vec<i64>,
+    /// The first bin is `lo0 + 1` for `d > tlo`, the last `hi0 + 1` for `d ≥ thi`.
+    tlo: Vec<f64>,
+    thi: Vec<f64>,
+}
+
+impl FineBins {
+    /// The fine bins of `cfg`, or `None` where the window spans few bins
+    /// (the exact sum is as cheap) or the tables would be large.
+    fn new(cfg: &PcfConfig, radii: &[f64], width: f64) -> Option<FineBins> {
+        let (sigma, bins) = (cfg.sigma, radii.len());
+        let window = 10.0 * sigma / width;
+        let h = (sigma / 8.0).min(width / 2.0);
+        let r0 = (cfg.r_min - 5.0 * sigma).max(0.0);
+        let reach = cfg.r_max + 5.0 * sigma;
+        let count = ((reach - r0) / h).floor() + 2.0;
+        if window < 4.0 || count > 65536.0 || count * (window + 1.0) > 1.0e8 {
+            return None;
+        }
+        let count = count as usize;
+        let lo_of = |d: f64| {
+            (((d - 5.0 * sigma - cfg.r_min) / width - 0.5)
+                .ceil()
+                .max(0.0)) as usize
+        };
+        let hi_of = |d: f64| {
+            ((((d + 5.0 * sigma - cfg.r_min) / width - 0.5).floor()) as i64).min(bins as i64 - 1)
+        };
+        let edges: Vec<f64> = (0..count).map(|j| r0 + j as f64 * h).collect();
+        let lo0: Vec<usize> = edges.iter().map(|&e| lo_of(e)).collect();
+        let hi0: Vec<i64> = edges.iter().map(|&e| hi_of(e)).collect();
+        Some(FineBins {
+            r0,
+            inv_h: 1.0 / h,
+            inv_sigma: 1.0 / sigma,
+            count,
+            centre: edges.iter().map(|&e| e + 0.5 * h).collect(),
+            tlo: lo0
+                .iter()
+                .map(|&l| cfg.r_min + 5.0 * sigma + (l as f64 + 0.5) * width)
+                .collect(),
+            thi: hi0
+                .iter()
+                .map(|&l| {
+                    if l >= bins as i64 - 1 {
+                        f64::INFINITY
+                    } else {
+                        cfg.r_min - 5.0 * sigma + (l as f64 + 1.5) * width
+                    }
+                })
+                .collect(),
+            lo0,
+            hi0,
+        })
+    }
+
+    /// Adds a pair at distance `d` of weight `v` to the moments `mom`, or
+    /// hands it to `exact` where the bins cannot place it.
+    #[inline(always)]
+    fn add(&self, mom: &mut [f64], d: f64, v: f64, exact: impl FnOnce(f64, f64)) {
+        let x = d - self.r0;
+        if x < 0.0 {
+            // Below r_min − 5σ: no bin is within reach.
+            return;
+        }
+        let j = ((x * self.inv_h) as usize).min(self.count - 1);
+        let t = (d - self.centre[j]) * self.inv_sigma;
+        if !(t.abs() <= TAU) {
+            return exact(d, v);
+        }
+        let slot = usize::from(d > self.tlo[j]) + 2 * usize::from(d >= self.thi[j]);
+        let row = &mut mom[(j * SLOTS + slot) * MOMENTS..(j * SLOTS + slot + 1) * MOMENTS];
+        let t2 = t * t;
+        let t4 = t2 * t2;
+        let pw = [1.0, t, t2, t2 * t, t4, t4 * t, t4 * t2, t4 * t2 * t];
+        for (r, p) in row.iter_mut().zip(pw) {
+            *r += v * p;
+        }
+    }
+
+    /// Adds `norm ·` the kernel sums rebuilt from the moments to `hist`.
+    fn expand(&self, mom: &[f64], radii: &[f64], norm: f64, hist: &mut [f64]) {
+        let mut inv_fact = [1.0f64; MOMENTS];
+        for k in 1..MOMENTS {
+            inv_fact[k] = inv_fact[k - 1] / k as f64;
+        }
+        for j in 0..self.count {
+            for slot in 0..SLOTS {
+                let row = &mom[(j * SLOTS + slot) * MOMENTS..(j * SLOTS + slot + 1) * MOMENTS];
+                if row[0] == 0.0 {
+                    continue;
+                }
+                let lo = self.lo0[j] + (slot & 1);
+                let hi = (self.hi0[j] + (slot >> 1) as i64).min(radii.len() as i64 - 1);
+                if hi < lo as i64 {
+                    continue;
+                }
+                for b in lo..=hi as usize {
+                    let x = (radii[b] - self.centre[j]) * self.inv_sigma;
+                    // Σ_k He_k(x) M_k / k! by the recurrence He_{k+1} = x He_k − k He_{k−1}.
+                    let (mut h0, mut h1) = (1.0, x);
+                    let mut sum = row[0] + row[1] * x;
+                    for k in 2..MOMENTS {
+                        let h2 = x * h1 - (k - 1) as f64 * h0;
+                        sum += row[k] * h2 * inv_fact[k];
+                        h0 = h1;
+                        h1 = h2;
+                    }
+                    hist[b] += norm * (-0.5 * x * x).exp() * sum;
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]
