@@ -601,18 +601,18 @@ impl KdTree {
     /// block's points in turn at each leaf. The points of the block
     /// descend the tree together, so a node is pruned once for all of them
     /// (each still by its own point-to-box distance).
-    pub(crate) fn for_each_pair_from(
+    pub(crate) fn for_each_pair_from<F: FnMut(usize, usize, f64)>(
         &self,
         block: Block,
         reach2: f64,
         toroidal: bool,
-        f: &mut dyn FnMut(usize, usize, f64),
+        f: &mut F,
     ) {
         fn run<const D: usize, const T: bool>(
             t: &KdTree,
             block: Block,
             reach2: f64,
-            f: &mut dyn FnMut(usize, usize, f64),
+            f: &mut impl FnMut(usize, usize, f64),
         ) {
             t.pairs_from::<D, T>(block, reach2, f)
         }
@@ -622,7 +622,7 @@ impl KdTree {
             t: &KdTree,
             block: Block,
             reach2: f64,
-            f: &mut dyn FnMut(usize, usize, f64),
+            f: &mut impl FnMut(usize, usize, f64),
         ) {
             t.pairs_from::<D, T>(block, reach2, f)
         }
@@ -632,7 +632,7 @@ impl KdTree {
             t: &KdTree,
             block: Block,
             reach2: f64,
-            f: &mut dyn FnMut(usize, usize, f64),
+            f: &mut impl FnMut(usize, usize, f64),
         ) {
             t.pairs_from::<D, T>(block, reach2, f)
         }
@@ -651,7 +651,7 @@ impl KdTree {
         &self,
         block: Block,
         reach2: f64,
-        f: &mut dyn FnMut(usize, usize, f64),
+        f: &mut impl FnMut(usize, usize, f64),
     ) {
         let limit = reach2 * (1.0 + 1e-9);
         let (q0, len) = (block.q0 as usize, block.len as usize);
@@ -688,11 +688,20 @@ impl KdTree {
                         continue;
                     }
                     let d2 = self.block_d2::<D, T>(node.blk as usize + b, p);
-                    for (m, &v) in d2.iter().enumerate().take(hi - qb0) {
-                        let qb = qb0 + m;
-                        if qb > qa && v <= reach2 {
-                            f(qa, qb, v);
-                        }
+                    // Lanes within reach (a vector compare), then those
+                    // past the block's end or not after qa cleared.
+                    let mut bits = 0u32;
+                    for (m, &v) in d2.iter().enumerate() {
+                        bits |= u32::from(v <= reach2) << m;
+                    }
+                    bits &= (1u32 << (hi - qb0).min(LANES)) - 1;
+                    if qb0 <= qa {
+                        bits &= !((2u32 << (qa - qb0)) - 1);
+                    }
+                    while bits != 0 {
+                        let m = bits.trailing_zeros() as usize;
+                        f(qa, qb0 + m, d2[m]);
+                        bits &= bits - 1;
                     }
                 }
             }
@@ -723,7 +732,9 @@ impl KdTree {
         let wide = bx[dim + axis] > bx[axis];
         self.boxes.extend_from_slice(&bx);
         if hi - lo > 8 && wide && !(hi - lo >= 4096 && cancel.is_set()) {
-            let mid = (lo + hi) / 2;
+            // The median rounded to a multiple of LANES, so leaves fill their blocks.
+            let mid = lo + (hi - lo).div_ceil(LANES) / 2 * LANES;
+            let mid = if mid <= lo || mid >= hi { (lo + hi) / 2 } else { mid };
             self.idx[lo..hi].select_nth_unstable_by(mid - lo, |&a, &b| {
                 points.point(a as usize)[axis].total_cmp(&points.point(b as usize)[axis])
             });

@@ -340,6 +340,9 @@ fn pair_histogram_by(
         let tree = KdTree::new_with(points, cancel)?;
         let reach2 = reach * reach;
         let blocks = tree.blocks();
+        // Multiplicities in tree order.
+        let tree_mult: Option<Vec<f64>> =
+            mult.map(|_| (0..n).map(|q| m(tree.index(q) as usize)).collect());
         let fine = FineBins::new(cfg, radii, width);
         let slots = fine.as_ref().map_or(0, |f| f.count * SLOTS * MOMENTS);
         let t = blocks
@@ -373,7 +376,10 @@ fn pair_histogram_by(
                                 w *= 1.0 - delta(a, b, false);
                             }
                         }
-                        let copies = m(tree.index(qa) as usize) * m(tree.index(qb) as usize);
+                        let copies = match &tree_mult {
+                            Some(t) => t[qa] * t[qb],
+                            None => 1.0,
+                        };
                         add(&mut hist, d2.sqrt(), w, copies);
                     });
                 }
