@@ -514,9 +514,17 @@ const TAU: f64 = 1.0 / 16.0;
 /// (1 + 1e-2) < 1.4e-12` of a pair's kernel peak. So each bin's sum is
 /// within `1.4e-12 · norm · Σ v` (over the pairs within 5σ of `r_b`) of
 /// the exact one, plus rounding; a pair the bins cannot place (|t| past
-/// 1/16 by rounding, or a window that changes twice) is added exactly.
+/// 1/16 by rounding, or a window that changes twice) is added exactly, and
+/// a pair within rounding of a window edge gets the exact path's window.
 struct FineBins {
     r0: f64,
+    r_min: f64,
+    sigma: f64,
+    width: f64,
+    bins: usize,
+    /// Distances nearer a window edge than this are placed as the exact
+    /// path places them (far above the rounding of either).
+    margin: f64,
     inv_h: f64,
     inv_sigma: f64,
     count: usize,
@@ -543,40 +551,58 @@ impl FineBins {
             return None;
         }
         let count = count as usize;
-        let lo_of = |d: f64| {
-            (((d - 5.0 * sigma - cfg.r_min) / width - 0.5)
-                .ceil()
-                .max(0.0)) as usize
-        };
-        let hi_of = |d: f64| {
-            ((((d + 5.0 * sigma - cfg.r_min) / width - 0.5).floor()) as i64).min(bins as i64 - 1)
-        };
-        let edges: Vec<f64> = (0..count).map(|j| r0 + j as f64 * h).collect();
-        let lo0: Vec<usize> = edges.iter().map(|&e| lo_of(e)).collect();
-        let hi0: Vec<i64> = edges.iter().map(|&e| hi_of(e)).collect();
-        Some(FineBins {
+        let mut f = FineBins {
             r0,
+            r_min: cfg.r_min,
+            sigma,
+            width,
+            bins,
+            margin: 1e-12 * (cfg.r_min + reach + width),
             inv_h: 1.0 / h,
             inv_sigma: 1.0 / sigma,
             count,
-            centre: edges.iter().map(|&e| e + 0.5 * h).collect(),
-            tlo: lo0
-                .iter()
-                .map(|&l| cfg.r_min + 5.0 * sigma + (l as f64 + 0.5) * width)
-                .collect(),
-            thi: hi0
-                .iter()
-                .map(|&l| {
-                    if l >= bins as i64 - 1 {
-                        f64::INFINITY
-                    } else {
-                        cfg.r_min - 5.0 * sigma + (l as f64 + 1.5) * width
-                    }
-                })
-                .collect(),
-            lo0,
-            hi0,
-        })
+            centre: Vec::new(),
+            lo0: Vec::new(),
+            hi0: Vec::new(),
+            tlo: Vec::new(),
+            thi: Vec::new(),
+        };
+        let edges: Vec<f64> = (0..count).map(|j| r0 + j as f64 * h).collect();
+        f.lo0 = edges.iter().map(|&e| f.lo_of(e)).collect();
+        f.hi0 = edges.iter().map(|&e| f.hi_of(e)).collect();
+        f.centre = edges.iter().map(|&e| e + 0.5 * h).collect();
+        f.tlo = f
+            .lo0
+            .iter()
+            .map(|&l| cfg.r_min + 5.0 * sigma + (l as f64 + 0.5) * width)
+            .collect();
+        f.thi = f
+            .hi0
+            .iter()
+            .map(|&l| {
+                if l >= bins as i64 - 1 {
+                    f64::INFINITY
+                } else {
+                    cfg.r_min - 5.0 * sigma + (l as f64 + 1.5) * width
+                }
+            })
+            .collect();
+        Some(f)
+    }
+
+    /// The window's first bin for a pair at `d`, as the exact path computes it.
+    #[inline]
+    fn lo_of(&self, d: f64) -> usize {
+        (((d - 5.0 * self.sigma - self.r_min) / self.width - 0.5)
+            .ceil()
+            .max(0.0)) as usize
+    }
+
+    /// The window's last bin (below 0: none), as the exact path computes it.
+    #[inline]
+    fn hi_of(&self, d: f64) -> i64 {
+        ((((d + 5.0 * self.sigma - self.r_min) / self.width - 0.5).floor()) as i64)
+            .min(self.bins as i64 - 1)
     }
 
     /// Adds a pair at distance `d` of weight `v` to the moments `mom`, or
@@ -593,7 +619,17 @@ impl FineBins {
         if !(t.abs() <= TAU) {
             return exact(d, v);
         }
-        let slot = usize::from(d > self.tlo[j]) + 2 * usize::from(d >= self.thi[j]);
+        let (tl, th) = (self.tlo[j], self.thi[j]);
+        let slot = if (d - tl).abs() > self.margin && (d - th).abs() > self.margin {
+            usize::from(d > tl) + 2 * usize::from(d >= th)
+        } else {
+            // Within rounding of a window edge: decide as the exact path does.
+            let (lo, hi) = (self.lo_of(d), self.hi_of(d));
+            match (lo.checked_sub(self.lo0[j]), hi - self.hi0[j]) {
+                (Some(a @ 0..=1), b @ 0..=1) => a + 2 * b as usize,
+                _ => return exact(d, v),
+            }
+        };
         let row = &mut mom[(j * SLOTS + slot) * MOMENTS..(j * SLOTS + slot + 1) * MOMENTS];
         let t2 = t * t;
         let t4 = t2 * t2;
@@ -709,26 +745,113 @@ mod tests {
                             data[i * dim..(i + 1) * dim].copy_from_slice(&p);
                         }
                     }
-                    // Reach 0.5 (the torus limit) and a short one.
-                    for r_max in [0.45, 0.2] {
+                    // Reach 0.5 (the torus limit) and a short one; windows
+                    // of 9 to 60 bins (binned), one of 2 (exact), r_min > 0.
+                    for (r_min, r_max, sigma) in [
+                        (0.0, 0.45, 0.01),
+                        (0.0, 0.2, 0.01),
+                        (0.1, 0.3, 0.003),
+                        (0.05, 0.35, 0.03),
+                        (0.0, 0.3, 0.0015),
+                    ] {
                         let cfg = PcfConfig {
-                            r_min: 0.0,
+                            r_min,
                             r_max,
                             bins: 40,
-                            sigma: 0.01,
+                            sigma,
                             toroidal,
                         };
+                        let width = (r_max - r_min) / 40.0;
+                        let radii: Vec<f64> =
+                            (0..40).map(|b| r_min + (b as f64 + 0.5) * width).collect();
+                        let binned = FineBins::new(&cfg, &radii, width).is_some();
+                        assert_eq!(binned, sigma > 0.002, "r_max {r_max} sigma {sigma}");
                         let (t, s) = both(&data, dim, &cfg);
                         let scale = s.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
                         assert!(scale > 0.0, "dim {dim}: empty histogram");
+                        // The binned sums: within 1.4e-12 of each pair's
+                        // kernel peak (module docs), well inside 1e-10 of the
+                        // largest bin; the exact path to rounding.
+                        let tol = if binned { 1e-10 } else { 1e-12 };
                         for (b, (x, y)) in t.iter().zip(&s).enumerate() {
                             assert!(
-                                (x - y).abs() <= 1e-12 * scale.max(y.abs()),
-                                "dim {dim} toroidal {toroidal} dup {dup} r_max {r_max} bin {b}: {x} vs {y}"
+                                (x - y).abs() <= tol * scale.max(y.abs()),
+                                "dim {dim} toroidal {toroidal} dup {dup} r {r_min}..{r_max} sigma {sigma} bin {b}: {x} vs {y}"
                             );
                         }
                     }
                 }
+            }
+        }
+    }
+
+    /// The fine-bin moments against the exact kernel sum, pair by pair, to
+    /// the stated bound: `1.4e-12 · norm · Σ v` over the pairs within 5σ of
+    /// each bin centre (plus rounding), for many random distances including
+    /// ones on the window edges and at 0.
+    #[test]
+    fn fine_bins_meet_the_stated_accuracy() {
+        let mut u = uniform(100_000, 1, 5).into_iter();
+        for (r_min, r_max, bins, sigma) in [
+            (0.0, 0.4, 100, 0.008),
+            (0.1, 0.3, 40, 0.003),
+            (0.0, 0.25, 7, 0.02),
+            (0.02, 0.2, 300, 0.0007),
+        ] {
+            let cfg = PcfConfig {
+                r_min,
+                r_max,
+                bins,
+                sigma,
+                toroidal: true,
+            };
+            let width = (r_max - r_min) / bins as f64;
+            let radii: Vec<f64> = (0..bins)
+                .map(|b| r_min + (b as f64 + 0.5) * width)
+                .collect();
+            let f = FineBins::new(&cfg, &radii, width).expect("binned");
+            let reach = r_max + 5.0 * sigma;
+            let mut mom = vec![0.0; f.count * SLOTS * MOMENTS];
+            let mut exact = vec![0.0; bins];
+            let mut got = vec![0.0; bins];
+            let mut within = vec![0.0; bins];
+            for k in 0..10_000 {
+                let d = match k % 10 {
+                    // Window edges and the bin centres.
+                    0 => radii[k / 10 % bins] + 5.0 * sigma,
+                    1 => radii[k / 10 % bins] - 5.0 * sigma,
+                    2 => radii[k / 10 % bins],
+                    3 => 0.0,
+                    _ => u.next().unwrap() * reach,
+                };
+                if !(0.0..=reach).contains(&d) {
+                    continue;
+                }
+                let v = 0.5 + u.next().unwrap();
+                let lo = (((d - 5.0 * sigma - r_min) / width - 0.5).ceil().max(0.0)) as usize;
+                let hi = ((((d + 5.0 * sigma - r_min) / width - 0.5).floor()) as i64)
+                    .min(bins as i64 - 1);
+                for b in (lo as i64..=hi).map(|b| b as usize) {
+                    let t = (radii[b] - d) / sigma;
+                    exact[b] += v * (-0.5 * t * t).exp();
+                    within[b] += v;
+                }
+                f.add(&mut mom, d, v, |d, v| {
+                    for b in (lo as i64..=hi).map(|b| b as usize) {
+                        let t = (radii[b] - d) / sigma;
+                        got[b] += v * (-0.5 * t * t).exp();
+                    }
+                });
+            }
+            f.expand(&mom, &radii, 1.0, &mut got);
+            for b in 0..bins {
+                let bound = 1.4e-12 * within[b] + 1e-15 * exact[b];
+                assert!(
+                    (got[b] - exact[b]).abs() <= bound,
+                    "bins {bins} sigma {sigma} bin {b}: {} vs {} (bound {bound})",
+                    got[b],
+                    exact[b]
+                );
             }
         }
     }

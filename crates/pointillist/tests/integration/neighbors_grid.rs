@@ -30,7 +30,7 @@ fn brute(data: &[f64], d: usize, toroidal: bool) -> Vec<f64> {
 #[test]
 fn grid_matches_brute_force_in_4_to_8_dims() {
     for d in 4..=8usize {
-        for (n, clustered) in [(700usize, false), (500, true)] {
+        for (n, clustered) in [(700usize, false), (500, true), (3000, false)] {
             let mut rng = Seed(d as u64).rng(Stream::Block, 0);
             let mut data: Vec<f64> = (0..n * d)
                 .map(|_| {
