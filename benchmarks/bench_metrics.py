@@ -67,16 +67,22 @@ def absolute() -> None:
     row("t-value by counting 2^16 x 2", best(lambda: net.t_value_points(s), repeat=2))
 
 
-def highdim(n: int = 10**5) -> None:
+def highdim(n: int = 10**5, dims: "tuple[int, ...]" = (4, 5, 6, 7, 8)) -> None:
     """Issue 19: PCF and nearest neighbours of 10^5 points in 4D-8D (k-d tree; target 6D <= 1 s)."""
     print(f"\nPCF / nearest neighbours, n = {n}, white noise (s)")
-    for d in (4, 5, 6, 7, 8):
+    for d in dims:
         x = pt.WhiteNoise(d, rng=1).sample(n)
+        # The default reach 2.75 n^(-1/d) passes 1/2 from d = 7 at this n: no torus PCF there.
+        torus_ok = 2.75 * n ** (-1.0 / d) <= 0.5
         for toroidal in (True, False):
             nn = best(lambda: neighbors.nearest_neighbors(x, toroidal=toroidal), repeat=1)
-            pcf = best(lambda: pair_correlation.pair_correlation(x, toroidal=toroidal), repeat=1)
+            if toroidal and not torus_ok:
+                pcf_text = "    n/a (r_max + 5 sigma > 1/2)"
+            else:
+                pcf = best(lambda: pair_correlation.pair_correlation(x, toroidal=toroidal), repeat=1)
+                pcf_text = f"{pcf:7.3f}"
             print(
-                f"  d={d} toroidal={toroidal!s:<5}  nearest neighbours {nn:7.3f}   PCF (defaults) {pcf:7.3f}",
+                f"  d={d} toroidal={toroidal!s:<5}  nearest neighbours {nn:7.3f}   PCF (defaults) {pcf_text}",
                 flush=True,
             )
 
@@ -171,6 +177,7 @@ def main() -> None:
     p.add_argument("--l2", action="store_true", help="L2 discrepancies in 3D-6D: dac vs direct")
     p.add_argument("--curves-only", action="store_true", help="only the curves (no table)")
     p.add_argument("--highdim", action="store_true", help="PCF and neighbours in 4D-8D (k-d tree)")
+    p.add_argument("--dims", default="4,5,6,7,8", help="dimensions of --highdim, comma separated")
     args = p.parse_args()
     warnings.simplefilter("ignore")
     print(f"cores: {os.cpu_count()}  RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'all')}")
@@ -178,7 +185,7 @@ def main() -> None:
         l2_paths()
         return
     if args.highdim:
-        highdim()
+        highdim(dims=tuple(int(d) for d in args.dims.split(",")))
         return
     if args.curves_only:
         curves(args.plot)

@@ -487,6 +487,10 @@ impl KdTree {
             soa: Vec::new(),
         };
         t.build(points, 0, n, cancel);
+        if cancel.is_set() {
+            // The caller discards a cancelled tree: skip the copies.
+            return t;
+        }
         t.pts = t
             .idx
             .iter()
@@ -734,7 +738,11 @@ impl KdTree {
         if hi - lo > 8 && wide && !(hi - lo >= 4096 && cancel.is_set()) {
             // The median rounded to a multiple of LANES, so leaves fill their blocks.
             let mid = lo + (hi - lo).div_ceil(LANES) / 2 * LANES;
-            let mid = if mid <= lo || mid >= hi { (lo + hi) / 2 } else { mid };
+            let mid = if mid <= lo || mid >= hi {
+                (lo + hi) / 2
+            } else {
+                mid
+            };
             self.idx[lo..hi].select_nth_unstable_by(mid - lo, |&a, &b| {
                 points.point(a as usize)[axis].total_cmp(&points.point(b as usize)[axis])
             });

@@ -356,7 +356,9 @@ fn pair_histogram_by(
                 let mut hist = vec![0.0; bins];
                 let mut mom = vec![0.0; slots];
                 let mut add = |hist: &mut Vec<f64>, d: f64, w: f64, copies: f64| match &fine {
-                    Some(f) => f.add(&mut mom, d, copies / w, |d, v| add_kernel(hist, d, norm * v)),
+                    Some(f) => f.add(&mut mom, d, copies / w, |d, v| {
+                        add_kernel(hist, d, norm * v)
+                    }),
                     None => add_kernel(hist, d, norm / w * copies),
                 };
                 for blk in &blocks[(b * per).min(blocks.len())..((b + 1) * per).min(blocks.len())] {
@@ -616,7 +618,7 @@ impl FineBins {
         }
         let j = ((x * self.inv_h) as usize).min(self.count - 1);
         let t = (d - self.centre[j]) * self.inv_sigma;
-        if !(t.abs() <= TAU) {
+        if t.abs() > TAU {
             return exact(d, v);
         }
         let (tl, th) = (self.tlo[j], self.thi[j]);
