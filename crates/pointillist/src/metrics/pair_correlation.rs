@@ -11,10 +11,15 @@
 //! - otherwise: distances in the cube with the translation edge correction
 //!   `w_ij = 1 / Π_k (1 − |Δ_k|)` (Ohser 1983).
 //!
-//! Pairs come from a cell grid of side ≥ `r_max + 5σ` (d ≤ 3) or a range
-//! search of the neighbours k-d tree (4–8-D, n ≥ 64), so the cost
-//! is O(n · neighbours · bins in the kernel window); each pair's window is
-//! evaluated with one exponential pair and a multiplicative recurrence.
+//! Pairs come from a cell grid of side ≥ `r_max + 5σ` (d ≤ 3), a range
+//! search of the neighbours k-d tree (4–8-D, n ≥ 64; blocks of 8 points
+//! descend the tree together) or an O(n²) scan. On the grid and the scan,
+//! each pair's window is evaluated exactly with one exponential pair and a
+//! multiplicative recurrence: O(n · neighbours · bins in the window). On the
+//! tree, where the window spans at least 4 bins, each pair is binned once
+//! into fine bins of ≤ σ/8 with 8 Hermite moments, and the kernel sums are
+//! rebuilt from them to within 1.4e-12 of each pair's kernel peak (see
+//! `FineBins`): O(n · neighbours) plus a rebuild independent of n.
 //! Exact duplicates are collapsed first (a pair of groups of `a` and `b`
 //! copies counts `a·b` times), so many copies of a point cost O(n log n).
 //! Work is split by fixed ranges of cells and reduced in order: the result
