@@ -269,6 +269,7 @@ def icosphere(subdivisions: int = 3, radius: float = 1.0) -> Mesh:
     faces = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2]]
     faces += [[10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5]]
     faces += [[2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]]
+
     # Norms by IEEE arithmetic in a fixed order, not np.linalg.norm: its BLAS
     # dot rounds differently across NumPy/OpenBLAS builds (the golden mesh
     # cases moved in their last digits with NumPy 2.4).
