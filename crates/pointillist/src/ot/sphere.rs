@@ -281,15 +281,7 @@ pub(crate) fn fast_atan2(y: f64, x: f64) -> f64 {
     } else {
         (z, 0.0)
     };
-    let z2 = z * z;
-    let poly = z
-        * (1.0
-            + z2 * (-1.0 / 3.0
-                + z2 * (1.0 / 5.0
-                    + z2 * (-1.0 / 7.0
-                        + z2 * (1.0 / 9.0
-                            + z2 * (-1.0 / 11.0 + z2 * (1.0 / 13.0 + z2 * (-1.0 / 15.0))))))));
-    let mut a = base + poly;
+    let mut a = base + atan_poly(z);
     if swap {
         a = PI / 2.0 - a;
     }
@@ -297,6 +289,19 @@ pub(crate) fn fast_atan2(y: f64, x: f64) -> f64 {
         a = PI - a;
     }
     a.copysign(y)
+}
+
+/// The odd Taylor polynomial of atan to z^15 (|z| ≤ tan(π/12)), in Horner
+/// form: shared by [`fast_atan2`] and [`fast_atan2_slices`] so both round alike.
+#[inline(always)]
+fn atan_poly(z: f64) -> f64 {
+    let z2 = z * z;
+    z * (1.0
+        + z2 * (-1.0 / 3.0
+            + z2 * (1.0 / 5.0
+                + z2 * (-1.0 / 7.0
+                    + z2 * (1.0 / 9.0
+                        + z2 * (-1.0 / 11.0 + z2 * (1.0 / 13.0 + z2 * (-1.0 / 15.0))))))))
 }
 
 /// [`fast_atan2`] of `y[i], x[i]` into `out[i]`, written without branches
@@ -313,15 +318,7 @@ fn fast_atan2_slices(y: &[f64], x: &[f64], out: &mut [f64]) {
         let reduce = z > TAN_PI_12;
         let zr = (z * SQRT3 - 1.0) / (z + SQRT3);
         let (z, base) = if reduce { (zr, PI / 6.0) } else { (z, 0.0) };
-        let z2 = z * z;
-        let poly = z
-            * (1.0
-                + z2 * (-1.0 / 3.0
-                    + z2 * (1.0 / 5.0
-                        + z2 * (-1.0 / 7.0
-                            + z2 * (1.0 / 9.0
-                                + z2 * (-1.0 / 11.0 + z2 * (1.0 / 13.0 + z2 * (-1.0 / 15.0))))))));
-        let a = base + poly;
+        let a = base + atan_poly(z);
         let a = if swap { PI / 2.0 - a } else { a };
         let a = if x < 0.0 { PI - a } else { a };
         *o = a.copysign(y);

@@ -305,23 +305,7 @@ fn uncovered<const D: usize>(
                 *f = (a * a).max(e * e);
             }
         }
-        // Farthest-corner distances of every sub-cell, built axis by axis.
-        let mut sums = [0.0f64; 64];
-        let mut len = 1usize;
-        for fb in far.iter() {
-            for i in (0..len).rev() {
-                let base = sums[i];
-                for s in 0..q {
-                    sums[i * q + s] = base + fb[s];
-                }
-            }
-            len *= q;
-        }
-        let mut covered = 0u64;
-        for (bit, &v) in sums[..len].iter().enumerate() {
-            covered |= u64::from(v < r2) << bit;
-        }
-        mask &= !covered;
+        mask &= !corner_bits(&far, q, r2);
         if mask == 0 {
             return 0;
         }
@@ -371,7 +355,14 @@ fn covered_by<const D: usize>(lo: &[f64; D], pq: &[f64], sub: f64, q: usize, r2:
     if least >= r2 {
         return 0;
     }
-    // Farthest-corner distances of every sub-cell, built axis by axis.
+    corner_bits(&far, q, r2)
+}
+
+/// The bits of the sub-cells whose farthest corner is within √r2: the
+/// farthest-corner squared distances of every sub-cell, built axis by axis
+/// from the per-axis ones in `far` (axis 0 slowest).
+#[inline]
+fn corner_bits<const D: usize>(far: &[[f64; 8]; D], q: usize, r2: f64) -> u64 {
     let mut sums = [0.0f64; 64];
     let mut len = 1usize;
     for fb in far.iter() {
