@@ -436,7 +436,7 @@ class Pmj02bn(Pmj02):
     n = 2048 the power at |k| ≤ 11 is 1.7× below pmj02's while the mean ρ is
     0.85× (``benchmarks/bench_pmj02bn.py``). The first call with a seed
     fits the tree (a few tenths of a second on one core, whatever n); the
-    process keeps the trees of the last 8 seeds.
+    process keeps the trees of the last 64 seeds.
 
     References
     ----------

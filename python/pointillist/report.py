@@ -73,7 +73,9 @@ _ENTRIES: Dict[str, _Entry] = {
     "lloyd": _Entry("lloyd (20 it.)", _BLUE, lambda s: pointillist.Lloyd(2, iterations=20, rng=s), blue=True),
     "ccvt": _Entry("ccvt (20 it.)", _BLUE, lambda s: pointillist.Ccvt(2, iterations=20, capacity=32, rng=s), blue=True),
     "sot": _Entry("sot", _BLUE, lambda s: pointillist.SlicedOT(2, iterations=256, slices=32, rng=s), blue=True),
-    "pmj02bn": _Entry("pmj02bn", _BLUE, lambda s: pointillist.Pmj02bn(2, rng=s), max_n=2048),
+    # Not iterative, but it fits an Owen tree per seed (about 0.3 s): the
+    # budget of the iterative ones keeps its convergence study to 8 fits.
+    "pmj02bn": _Entry("pmj02bn", _BLUE, lambda s: pointillist.Pmj02bn(2, rng=s), blue=True),
 }
 
 #: Registry names of the samplers compared by default.
@@ -454,7 +456,8 @@ def _build(
     sections.append(
         f"<h2>Integration convergence</h2><p>MSE over randomised replicates × {cfg.integrands} random "
         f"integrands per family, n = {cfg.ladder[0]}…{cfg.ladder[-1]} ({cfg.replicates} replicates); "
-        f"iterative samplers stop at n = {min(cfg.blue_max_n, cfg.ladder[-1])} with {cfg.blue_replicates} "
+        f"iterative samplers and pmj02bn (an Owen tree fitted per seed) stop at n = "
+        f"{min(cfg.blue_max_n, cfg.ladder[-1])} with {cfg.blue_replicates} "
         "replicates to keep the page fast. Slopes are of log2 MSE against log2 n with 95 % intervals "
         "(−1 is Monte Carlo).</p>"
         + _figure(fig, "MSE against n (log–log, base 2)")

@@ -74,8 +74,11 @@ pub const PMJ02BN_ITERATIONS: u32 = 96;
 pub const PMJ02BN_SIGMA: f64 = 0.6;
 
 /// Fitted trees kept per process (the fit is a pure function of the seed,
-/// so repeated calls with one seed, e.g. at several n, fit once).
-const CACHE_SEEDS: usize = 8;
+/// so repeated calls with one seed, e.g. at several n, fit once). 64: a
+/// convergence study cycles through its replicates' seeds at every n, and
+/// with 8 kept a study of 32 replicates refitted every tree at every n (the
+/// report spent 42 s there); a tree takes a few KiB.
+const CACHE_SEEDS: usize = 64;
 
 static CACHE: Mutex<Vec<(Seed, Arc<DigitalNetB2<OwenFlips>>)>> = Mutex::new(Vec::new());
 
