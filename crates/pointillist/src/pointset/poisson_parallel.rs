@@ -391,6 +391,36 @@ struct Dart {
     rivals: [u64; 2],
 }
 
+/// Refuses a radius whose grid passes [`super::POISSON_MAX_CELLS`] cells or
+/// whose run passes the memory limit ([`memory_bytes`]), before any of it
+/// is allocated.
+fn check_run<const D: usize>(r: f64) -> Result<(), Error> {
+    let cells = ((D as f64).sqrt() / r).ceil().max(1.0).powi(D as i32);
+    if cells > super::POISSON_MAX_CELLS as f64 {
+        return Err(Error::param(
+            "radius",
+            format!("radius {r} in {D}D needs {cells:.2e} grid cells, over the limit {}; use a larger radius", super::POISSON_MAX_CELLS),
+        ));
+    }
+    check_memory(
+        "radius",
+        &|| format!("a parallel Poisson-disk run at radius {r} in {D}D"),
+        memory_bytes(D, r),
+    )
+}
+
+/// `len` copies of `v`, through the checked [`try_vec`].
+fn try_filled<T: Clone>(
+    name: &'static str,
+    what: &dyn Fn() -> String,
+    len: usize,
+    v: T,
+) -> Result<Vec<T>, Error> {
+    let mut out = try_vec(name, what, len)?;
+    out.resize(len, v);
+    Ok(out)
+}
+
 /// The run as a sequence of rounds over per-slab lists of the open cells
 /// (and, in the resolution, of the undecided darts), so that late rounds,
 /// where few cells are still open, cost in proportion to those cells and not
@@ -404,39 +434,21 @@ fn run<const D: usize>(
     seed: Seed,
     cancel: Cancel<'_>,
 ) -> Result<Vec<f64>, Error> {
-    let cells = ((D as f64).sqrt() / r).ceil().max(1.0).powi(D as i32);
-    if cells > super::POISSON_MAX_CELLS as f64 {
-        return Err(Error::param(
-            "radius",
-            format!("radius {r} in {D}D needs {cells:.2e} grid cells, over the limit {}; use a larger radius", super::POISSON_MAX_CELLS),
-        ));
-    }
-    check_memory(
-        "radius",
-        &|| format!("a parallel Poisson-disk run at radius {r} in {D}D"),
-        memory_bytes(D, r),
-    )?;
+    check_run::<D>(r)?;
     let mut lay = Layout::<D>::new(r, toroidal)?;
     let total = lay.total();
     let what = || format!("a parallel Poisson-disk grid of {total} cells in {D}D");
-    let mut pts: Vec<f64> = try_vec("radius", &what, total * D)?;
-    pts.resize(total * D, f64::NAN);
-    let mut darts: Vec<f64> = try_vec("radius", &what, total * D)?;
-    darts.resize(total * D, f64::NAN);
-    let mut prio: Vec<u64> = try_vec("radius", &what, total)?;
-    prio.resize(total, 0);
-    let mut state: Vec<u8> = try_vec("radius", &what, total)?;
-    state.resize(total, NONE);
-    let mut next: Vec<u8> = try_vec("radius", &what, total)?;
-    next.resize(total, NONE);
+    let mut pts: Vec<f64> = try_filled("radius", &what, total * D, f64::NAN)?;
+    let mut darts: Vec<f64> = try_filled("radius", &what, total * D, f64::NAN)?;
+    let mut prio: Vec<u64> = try_filled("radius", &what, total, 0)?;
+    let mut state: Vec<u8> = try_filled("radius", &what, total, NONE)?;
+    let mut next: Vec<u8> = try_filled("radius", &what, total, NONE)?;
     // The round a cell's point was placed in, plus one (0: no point).
-    let mut born: Vec<u8> = try_vec("radius", &what, total)?;
-    born.resize(total, 0);
+    let mut born: Vec<u8> = try_filled("radius", &what, total, 0)?;
     let g = lay.g;
     let per_slab = lay.inner.len();
     // The uncovered sub-cells of every open cell, from the first masked round.
-    let mut mask: Vec<u64> = try_vec("radius", &what, total)?;
-    mask.resize(total, 0);
+    let mut mask: Vec<u64> = try_filled("radius", &what, total, 0)?;
     let mut open: Vec<Vec<u32>> = Vec::new();
     let mut undecided: Vec<Vec<Dart>> = Vec::new();
     open.try_reserve_exact(g)
@@ -851,34 +863,17 @@ fn run_reference<const D: usize>(
     seed: Seed,
     cancel: Cancel<'_>,
 ) -> Result<Vec<f64>, Error> {
-    let cells = ((D as f64).sqrt() / r).ceil().max(1.0).powi(D as i32);
-    if cells > super::POISSON_MAX_CELLS as f64 {
-        return Err(Error::param(
-            "radius",
-            format!("radius {r} in {D}D needs {cells:.2e} grid cells, over the limit {}; use a larger radius", super::POISSON_MAX_CELLS),
-        ));
-    }
-    check_memory(
-        "radius",
-        &|| format!("a parallel Poisson-disk run at radius {r} in {D}D"),
-        memory_bytes(D, r),
-    )?;
+    check_run::<D>(r)?;
     let lay = Layout::<D>::new(r, toroidal)?;
     let total = lay.total();
     let what = || format!("a parallel Poisson-disk grid of {total} cells in {D}D");
-    let mut pts: Vec<f64> = try_vec("radius", &what, total * D)?;
-    pts.resize(total * D, f64::NAN);
-    let mut darts: Vec<f64> = try_vec("radius", &what, total * D)?;
-    darts.resize(total * D, f64::NAN);
-    let mut prio: Vec<u64> = try_vec("radius", &what, total)?;
-    prio.resize(total, 0);
-    let mut state: Vec<u8> = try_vec("radius", &what, total)?;
-    state.resize(total, NONE);
-    let mut next: Vec<u8> = try_vec("radius", &what, total)?;
-    next.resize(total, NONE);
-    let mut status: Vec<u8> = try_vec("radius", &what, total)?;
+    let mut pts: Vec<f64> = try_filled("radius", &what, total * D, f64::NAN)?;
+    let mut darts: Vec<f64> = try_filled("radius", &what, total * D, f64::NAN)?;
+    let mut prio: Vec<u64> = try_filled("radius", &what, total, 0)?;
+    let mut state: Vec<u8> = try_filled("radius", &what, total, NONE)?;
+    let mut next: Vec<u8> = try_filled("radius", &what, total, NONE)?;
     // Halo cells are never open.
-    status.resize(total, POINT);
+    let mut status: Vec<u8> = try_filled("radius", &what, total, POINT)?;
     let interior = lay.interior();
     for slab in status[interior.clone()].chunks_mut(lay.slab) {
         for &(off, _) in &lay.inner {
