@@ -408,6 +408,12 @@ pub(crate) fn cube_quantiles_piecewise(
 /// L uniform unit directions in R^d from a seed (one generator per direction).
 pub(crate) fn random_directions(d: usize, count: usize, seed: Seed) -> Vec<f64> {
     let mut out = vec![0.0; count * d];
+    fill_random_directions(d, seed, &mut out);
+    out
+}
+
+/// [`random_directions`] into `out` (`out.len() / d` directions).
+fn fill_random_directions(d: usize, seed: Seed, out: &mut [f64]) {
     for (l, th) in out.chunks_exact_mut(d).enumerate() {
         let mut rng = seed.rng(Stream::Directions, l as u64);
         loop {
@@ -423,7 +429,6 @@ pub(crate) fn random_directions(d: usize, count: usize, seed: Seed) -> Vec<f64> 
             }
         }
     }
-    out
 }
 
 /// The most directions of [`sliced_wasserstein2`]: its Monte Carlo error
@@ -495,12 +500,13 @@ pub fn sliced_wasserstein2_with(
     // The directions are held at once: checked before they are built (2^31
     // directions once aborted the process; found by tests/test_fuzz.py).
     let len = directions.saturating_mul(dim);
-    crate::sampler::try_vec::<f64>(
+    let mut dirs: Vec<f64> = crate::sampler::try_vec(
         "directions",
         &|| format!("{directions} directions in {dim} dimensions"),
         len,
     )?;
-    let dirs = random_directions(dim, directions, seed);
+    dirs.resize(len, 0.0);
+    fill_random_directions(dim, seed, &mut dirs);
     let us = move || (0..n).map(move |i| (i as f64 + 0.5) / n as f64);
     let isotropic: Option<Vec<f64>> = match target {
         SwTarget::Cube => None,
