@@ -277,11 +277,8 @@ fn pair_histogram_by(
     // The kernel window of one pair at distance d, added exactly.
     let add_kernel = |hist: &mut [f64], d: f64, weight: f64| {
         // Bins whose centre is within 5σ of d.
-        let lo = (((d - 5.0 * sigma - cfg.r_min) / width - 0.5)
-            .ceil()
-            .max(0.0)) as usize;
-        let hi =
-            ((((d + 5.0 * sigma - cfg.r_min) / width - 0.5).floor()) as i64).min(bins as i64 - 1);
+        let lo = window_lo(d, sigma, cfg.r_min, width);
+        let hi = window_hi(d, sigma, cfg.r_min, width, bins);
         if hi < lo as i64 {
             return;
         }
@@ -502,6 +499,19 @@ fn pair_histogram_by(
     reduce(parts)
 }
 
+/// The first bin whose centre `r_min + (b + ½)·width` is within 5σ of `d`:
+/// one formula for the exact path and the fine bins, which must agree.
+#[inline]
+fn window_lo(d: f64, sigma: f64, r_min: f64, width: f64) -> usize {
+    (((d - 5.0 * sigma - r_min) / width - 0.5).ceil().max(0.0)) as usize
+}
+
+/// The last such bin, at most `bins − 1` (below the first: none).
+#[inline]
+fn window_hi(d: f64, sigma: f64, r_min: f64, width: f64, bins: usize) -> i64 {
+    ((((d + 5.0 * sigma - r_min) / width - 0.5).floor()) as i64).min(bins as i64 - 1)
+}
+
 /// Moments kept per fine bin: `Σ v·t^k` for `k < MOMENTS`.
 const MOMENTS: usize = 8;
 /// Sub-bins per fine bin: where the first and last bin of the kernel
@@ -600,16 +610,13 @@ impl FineBins {
     /// The window's first bin for a pair at `d`, as the exact path computes it.
     #[inline]
     fn lo_of(&self, d: f64) -> usize {
-        (((d - 5.0 * self.sigma - self.r_min) / self.width - 0.5)
-            .ceil()
-            .max(0.0)) as usize
+        window_lo(d, self.sigma, self.r_min, self.width)
     }
 
     /// The window's last bin (below 0: none), as the exact path computes it.
     #[inline]
     fn hi_of(&self, d: f64) -> i64 {
-        ((((d + 5.0 * self.sigma - self.r_min) / self.width - 0.5).floor()) as i64)
-            .min(self.bins as i64 - 1)
+        window_hi(d, self.sigma, self.r_min, self.width, self.bins)
     }
 
     /// Adds a pair at distance `d` of weight `v` to the moments `mom`, or
