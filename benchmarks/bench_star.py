@@ -23,7 +23,7 @@ def timed(f: Callable[[], Any]) -> Tuple[Any, float]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--splits", type=int, default=1 << 16, help="bracketing splits at d = 6")
+    ap.add_argument("--splits", type=int, default=1 << 24, help="bracketing splits at d = 6 (at most 2^24)")
     ap.add_argument("--iterations", type=int, default=2000, help="threshold-accepting iterations at d = 6")
     ap.add_argument("--skip-enumeration", action="store_true", help="skip the slow old exact path")
     a = ap.parse_args()

@@ -60,7 +60,7 @@ CASES = {
     "poisson_disk_parallel": "pt.PoissonDisk(3, method='parallel', rng=1).sample(10**6)",
     "sample_elimination": "pt.SampleElimination(2, rng=1).sample(2 * 10**6)",
     "discrepancy.star": "discrepancy.star(rng.random((4000, 3)), max_work=1e14, method='enumeration')",
-    "discrepancy.star_bracket": "discrepancy.star_bracket(rng.random((4096, 6)), max_splits=2**30)",
+    "discrepancy.star_bracket": "discrepancy.star_bracket(rng.random((4096, 6)), max_splits=2**24)",
     "discrepancy.star_dem": "discrepancy.star(rng.random((3000, 6)), max_work=1e14, method='dem')",
     "spectrum": "spectrum.power_spectrum(rng.random((200_000, 2)), resolution=512, method='direct')",
     "pair_correlation": "pair_correlation.pair_correlation(rng.random((2 * 10**6, 5)), toroidal=False)",

@@ -87,7 +87,7 @@ def star_bracket(
     points: _F64,
     iterations: int = 20000,
     restarts: int = 8,
-    max_splits: int = 65536,
+    max_splits: Optional[int] = None,
     max_kept: int = 33554432,
     seed: int = 0,
 ) -> Tuple[float, float, List[float], bool, int, str, str]: ...

@@ -188,13 +188,17 @@ class StarBracket:
 #: Largest ``max_kept`` of :func:`star_bracket` (4-byte words: 512 MiB).
 MAX_KEPT = 1 << 27
 
+#: Largest ``max_splits`` of :func:`star_bracket` (2^24): the depth-first
+#: refinement holds no cover in memory, so the budget alone bounds its time.
+MAX_SPLITS = 1 << 24
+
 
 def star_bracket(
     x: Any,
     *,
     iterations: int = 20000,
     restarts: int = 8,
-    max_splits: int = 1 << 16,
+    max_splits: Optional[int] = None,
     max_kept: int = 1 << 25,
     seed: int = 0,
 ) -> StarBracket:
@@ -208,18 +212,32 @@ def star_bracket(
     against the basic grid search of :func:`star_bounds` run alike. The
     upper bound brackets every corner ``y ∈ [a, b]`` by
     ``max(vol(b) − #[0, a)/n, #[0, b]/n − vol(a))`` (Thiémard 2001) over a
-    cover refined best first, dropping boxes under the lower bound (within
-    1e-12 of it: a closed bracket's upper bound is ``lower + 1e-12``); at
-    most ``max_splits`` splits, and at most ``max_kept`` 4-byte words held
-    by the live boxes (one per point reference, ``4d + 8`` per box;
-    ``max_kept`` ≤ ``MAX_KEPT`` = 2^27, 512 MiB).
+    cover of boxes, each halved along the axis that shrinks
+    ``vol(b) − vol(a)`` most, dropping boxes under the lower bound (within
+    1e-12 of it: a closed bracket's upper bound is ``lower + 1e-12``).
+    The ``max_splits`` budget (at most ``MAX_SPLITS`` = 2^24) is spent in
+    two phases: best first (the box of the largest bracket is split)
+    until the live boxes hold ``max_kept`` 4-byte words (one per point
+    reference plus a byte of counts, ``4d + 8`` per box; ``max_kept`` ≤
+    ``MAX_KEPT`` = 2^27, 512 MiB), then depth first against a threshold
+    ``u`` lowered pass by pass: each pass that finishes certifies
+    ``D* ≤ u`` and holds only its stack, so memory no longer ends the
+    refinement; the pass that would overrun the budget ends it.
+    ``stopped`` says why: ``"closed"`` (upper = lower + 1e-12),
+    ``"splits"`` (budget spent), ``"memory"`` (the allocator refused), or
+    ``"resolution"`` (the boxes left can no longer be halved in floating
+    point; their brackets are the bound). The default budget is 2^22
+    splits, fewer where a split costs more: ``2^35 / (512 d + n)``, at
+    least 2^12. At d = 6, n = 4,096 the upper bound reaches about 0.19 at
+    2^16 splits, 0.10 at 2^22 (the default, about 4 s of CPU) and 0.08 at
+    2^24.
     Same ``seed``, same result on any thread count.
     """
     lo, hi, corner, closed, splits, stopped, by = _core.star_bracket(
         as_points(x),
         as_int("iterations", iterations, 1, 2**32 - 1),
         as_int("restarts", restarts, 1, 2**32 - 1),
-        as_int("max_splits", max_splits, 0),
+        None if max_splits is None else as_int("max_splits", max_splits, 0, MAX_SPLITS),
         as_int("max_kept", max_kept, 0, MAX_KEPT),
         as_int("seed", seed, 0, 2**64 - 1),
     )

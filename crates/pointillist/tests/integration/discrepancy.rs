@@ -114,6 +114,50 @@ fn star_bounds_bracket_exact() {
 }
 
 #[test]
+fn bracketing_depth_first_passes_hold_and_close() {
+    use pointillist::cancel::Cancel;
+    use pointillist::metrics::discrepancy::bracket::star_upper_bound_bracketing;
+    // A cover of ~2,000 words stops the best-first phase early; the
+    // depth-first passes must certify the same closed bound, with ties
+    // (coarse digits) and without.
+    for (d, n) in [(2, 50), (3, 30), (4, 16)] {
+        for bits in [None, Some(3)] {
+            for seed in 0..3 {
+                let data = random(n, d, 100 + seed + 7 * d as u64, bits);
+                let v = view(&data, d);
+                let exact = star_exact(v, 1e12).unwrap();
+                for kept in [1usize << 25, 2000, 200] {
+                    let (up, splits, why) =
+                        star_upper_bound_bracketing(v, exact, 1 << 20, kept, Cancel::NEVER)
+                            .unwrap();
+                    assert!(
+                        exact <= up && up <= exact + 1.1e-12,
+                        "d={d} {bits:?} {kept}: {up} vs {exact} ({why})"
+                    );
+                    assert!(
+                        why == "closed" || why == "resolution",
+                        "{why} after {splits}"
+                    );
+                }
+                // A lower floor than D*: the bound still holds when the budget ends.
+                let (up, splits, why) =
+                    star_upper_bound_bracketing(v, 0.5 * exact, 5000, 300, Cancel::NEVER).unwrap();
+                assert!(up >= exact && splits <= 5000, "{up} {exact} {why}");
+            }
+        }
+    }
+    // Beyond 255 dimensions the per-point axis counts give way to the
+    // direct test; same bound either way.
+    let d = 300;
+    let data = random(3, d, 9, None);
+    let v = view(&data, d);
+    let (a, _, _) = star_upper_bound_bracketing(v, 0.0, 20000, 1 << 25, Cancel::NEVER).unwrap();
+    let (b, _, _) = star_upper_bound_bracketing(v, 0.0, 20000, 2000, Cancel::NEVER).unwrap();
+    assert!(a <= 1.0 && b <= 1.0 && a > 0.0 && b > 0.0);
+    assert!(star_upper_bound_bracketing(v, 0.0, (1 << 24) + 1, 2000, Cancel::NEVER).is_err());
+}
+
+#[test]
 fn star_refuses_oversized_exact() {
     let data = random(2000, 5, 1, None);
     let e = star_exact(view(&data, 5), 1e9).unwrap_err().to_string();

@@ -40,9 +40,9 @@ pub struct BracketOptions {
     pub iterations: u32,
     /// Restarts, half on each side of the local discrepancy (default 8).
     pub restarts: u32,
-    /// Box splits of the upper bound (default 2^16).
+    /// Box splits of the upper bound (default 2^22, at most [`MAX_SPLITS`]).
     pub max_splits: usize,
-    /// Points kept over all live boxes, a memory cap (default 2^25, 128 MiB).
+    /// Memory of the best-first cover in 4-byte words (default 2^25, 128 MiB).
     pub max_kept: usize,
     /// Seed of the threshold accepting.
     pub seed: Seed,
@@ -53,7 +53,7 @@ impl Default for BracketOptions {
         BracketOptions {
             iterations: 20_000,
             restarts: 8,
-            max_splits: 1 << 16,
+            max_splits: 1 << 22,
             max_kept: 1 << 25,
             seed: Seed(0),
         }
@@ -73,7 +73,9 @@ pub struct StarBracket {
     pub closed: bool,
     /// Box splits the upper bound took.
     pub splits: usize,
-    /// Why the refinement stopped: `"closed"` (gap 0), `"splits"`, `"memory"`.
+    /// Why the refinement stopped: `"closed"` (gap 0), `"splits"` (budget
+    /// spent), `"memory"` (the allocator refused) or `"resolution"` (the
+    /// boxes left can no longer be halved in floating point).
     pub stopped: &'static str,
     /// Which search gave `lower`: `"snapping"` (the improved threshold
     /// accepting) or `"grid"` (the basic one of [`super::star::star_lower_bound`]).
@@ -325,7 +327,21 @@ struct Box_ {
     a: Vec<f64>,
     b: Vec<f64>,
     open_a: usize,
+    /// The points of `[0, b] \ [0, a)`.
     rel: Vec<u32>,
+    /// Per point of `rel`, the axes `k` with `x_k ≥ a_k` (≥ 1: the point
+    /// is not in `[0, a)`); empty beyond [`VIOL_MAX_DIM`] dimensions.
+    viol: Vec<u8>,
+}
+
+/// Dimensions up to which boxes count each point's violated axes (`u8`).
+const VIOL_MAX_DIM: usize = 255;
+
+impl Box_ {
+    /// Heap bytes of the point references.
+    fn ref_bytes(&self) -> usize {
+        self.rel.len() * 4 + self.viol.len()
+    }
 }
 
 impl PartialEq for Box_ {
@@ -354,11 +370,258 @@ fn bracket(a: &[f64], b: &[f64], open_a: usize, rel: usize, inv: f64) -> f64 {
 /// Gap below which the bracketing counts a box as closed.
 pub const CLOSE_GAP: f64 = 1e-12;
 
+/// Largest split budget of [`star_bracket`] (2^24): the depth-first phase
+/// holds no memory, so the budget alone bounds its time.
+pub const MAX_SPLITS: usize = 1 << 24;
+
+/// Reused buffers of [`split`]'s candidate child lists.
+#[derive(Default)]
+struct Scratch {
+    rel_lo: Vec<u32>,
+    viol_lo: Vec<u8>,
+    rel_hi: Vec<u32>,
+    viol_hi: Vec<u8>,
+}
+
+impl Scratch {
+    fn grow(&mut self, m: usize) {
+        if self.rel_lo.len() < m {
+            self.rel_lo.resize(m, 0);
+            self.viol_lo.resize(m, 0);
+            self.rel_hi.resize(m, 0);
+            self.viol_hi.resize(m, 0);
+        }
+    }
+}
+
+/// The default split budget for `n` points in `d` dimensions: 2^22, fewer
+/// where a split costs more (a split touches up to `n` point references
+/// and `O(d)` corner coordinates): `2^35 / (512 d + n)`, at least 2^12. A
+/// few seconds of CPU at d = 6, n = 4,096; half a second at d = 1,000.
+pub fn default_max_splits(n: usize, d: usize) -> usize {
+    let cost = 512usize.saturating_mul(d).saturating_add(n).max(1);
+    ((1usize << 35) / cost).clamp(1 << 12, 1 << 22)
+}
+
+/// Halves `bx` (see [`star_upper_bound_bracketing`]) into its lower and
+/// upper child; `None` when no axis can be halved in floating point any
+/// more (the box's bracket is final). Each child is its bracket and, when
+/// `need(bracket)`, the box itself (a child to refine needs its points;
+/// one that is dropped or a leaf only needs its count).
+fn split(
+    c: &Cols,
+    bx: &Box_,
+    inv: f64,
+    need: impl Fn(f64) -> bool,
+    sc: &mut Scratch,
+) -> Option<[(f64, Option<Box_>); 2]> {
+    let d = c.d;
+    // The axis whose halving removes the most of vol(b) − vol(a): the
+    // largest (b_k − a_k) Π_{i≠k} b_i = vol(b) (1 − a_k / b_k), so the
+    // smallest a_k / b_k (b_k > 0: b only halves towards a ≥ 0). O(d)
+    // a split; the product form was O(d²), 0.7 ms a split in 1000-D,
+    // and underflowed to ties in high dimension. Axes whose midpoint is
+    // no longer strictly inside (adjacent floats) are skipped.
+    let mut j = usize::MAX;
+    let mut ratio = f64::INFINITY;
+    for k in 0..d {
+        let r = bx.a[k] / bx.b[k];
+        let s = 0.5 * (bx.a[k] + bx.b[k]);
+        if r < ratio && s > bx.a[k] && s < bx.b[k] {
+            ratio = r;
+            j = k;
+        }
+    }
+    if j == usize::MAX {
+        return None;
+    }
+    let s = 0.5 * (bx.a[j] + bx.b[j]);
+    let aj = bx.a[j];
+    let col = &c.cols[j];
+    let counted = !bx.viol.is_empty();
+    // Lower child (b_j = s): the points with x_j ≤ s. Upper child
+    // (a_j = s): the points not moved into [0, a), those whose only
+    // violated axis was j with a_j ≤ x_j < s. One branch-free pass
+    // writes both candidate lists into the scratch.
+    let m = bx.rel.len();
+    sc.grow(m);
+    let (rl, vl, rh, vh) = (
+        &mut sc.rel_lo[..m],
+        &mut sc.viol_lo[..m],
+        &mut sc.rel_hi[..m],
+        &mut sc.viol_hi[..m],
+    );
+    let (mut n_lo, mut n_hi) = (0usize, 0usize);
+    if counted {
+        for (&p, &v) in bx.rel.iter().zip(&bx.viol) {
+            let xj = col[p as usize];
+            let inside = (xj >= aj) & (xj < s);
+            let moves = (v == 1) & inside;
+            rl[n_lo] = p;
+            vl[n_lo] = v;
+            n_lo += (xj <= s) as usize;
+            rh[n_hi] = p;
+            vh[n_hi] = v - inside as u8;
+            n_hi += (!moves) as usize;
+        }
+    } else {
+        for &p in &bx.rel {
+            let xj = col[p as usize];
+            let moves = xj < s && (0..d).all(|k| k == j || c.cols[k][p as usize] < bx.a[k]);
+            rl[n_lo] = p;
+            n_lo += (xj <= s) as usize;
+            rh[n_hi] = p;
+            n_hi += (!moves) as usize;
+        }
+    }
+    let moved = m - n_hi;
+    // The children's corners differ from the parent's in axis j only:
+    // their volumes need no copies (the same products, so the same bits).
+    let with = |x: &[f64]| -> f64 {
+        x.iter()
+            .enumerate()
+            .map(|(k, &v)| if k == j { s } else { v })
+            .product()
+    };
+    let inv_n = |c: usize| c as f64 * inv;
+    let (va, vb): (f64, f64) = (bx.a.iter().product(), bx.b.iter().product());
+    let bound_lo = (with(&bx.b) - inv_n(bx.open_a)).max(inv_n(bx.open_a + n_lo) - va);
+    let bound_hi = (vb - inv_n(bx.open_a + moved)).max(inv_n(bx.open_a + moved + n_hi) - with(&bx.a));
+    let keep = |v: &[u8], k: usize| if counted { v[..k].to_vec() } else { Vec::new() };
+    let lo = need(bound_lo).then(|| {
+        let mut b = bx.b.clone();
+        b[j] = s;
+        Box_ {
+            bound: bound_lo,
+            a: bx.a.clone(),
+            b,
+            open_a: bx.open_a,
+            rel: rl[..n_lo].to_vec(),
+            viol: keep(vl, n_lo),
+        }
+    });
+    let hi = need(bound_hi).then(|| {
+        let mut a = bx.a.clone();
+        a[j] = s;
+        Box_ {
+            bound: bound_hi,
+            a,
+            b: bx.b.clone(),
+            open_a: bx.open_a + moved,
+            rel: rh[..n_hi].to_vec(),
+            viol: keep(vh, n_hi),
+        }
+    });
+    Some([(bound_lo, lo), (bound_hi, hi)])
+}
+
+/// One depth-first pass at threshold `u` over the live boxes: every box
+/// whose bracket exceeds `u` is halved until each leaf's is at most `u`
+/// (or can no longer be halved). Returns the largest leaf bracket (a
+/// certified bound over the boxes' union, `≤ u` but for unsplittable
+/// leaves) and the splits taken, or `None` when more than `budget` splits
+/// were needed. Memory is the depth-first stack, not the cover. The
+/// outcome is the same on any thread count: the pass fails exactly when
+/// the splits it needs exceed `budget`.
+fn deepen(
+    c: &Cols,
+    live: &[Box_],
+    u: f64,
+    floor: f64,
+    budget: usize,
+    inv: f64,
+    cancel: Cancel<'_>,
+) -> Result<Option<(f64, usize)>, Error> {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering as AO};
+    let used = AtomicUsize::new(0);
+    let over = AtomicBool::new(false);
+    let stopped = AtomicBool::new(false);
+    let per_box = |root: &Box_| -> (f64, usize) {
+        let mut worst = f64::NEG_INFINITY;
+        let mut stack: Vec<Box_> = Vec::new();
+        let mut local = 0usize;
+        let mut total = 0usize;
+        let sc = std::cell::RefCell::new(Scratch::default());
+        let visit = |bx: &Box_, stack: &mut Vec<Box_>, worst: &mut f64| -> bool {
+            match split(c, bx, inv, |v| v > u, &mut sc.borrow_mut()) {
+                None => {
+                    *worst = worst.max(bx.bound);
+                    false
+                }
+                Some(children) => {
+                    for (bound, child) in children {
+                        match child {
+                            Some(child) => stack.push(child),
+                            None if bound > floor => *worst = worst.max(bound),
+                            None => {}
+                        }
+                    }
+                    true
+                }
+            }
+        };
+        let mut step = |bx: &Box_, stack: &mut Vec<Box_>, worst: &mut f64| -> bool {
+            if visit(bx, stack, worst) {
+                local += 1;
+                total += 1;
+                if local == 256 {
+                    let now = used.fetch_add(local, AO::Relaxed) + local;
+                    local = 0;
+                    if now > budget {
+                        over.store(true, AO::Relaxed);
+                    }
+                    if cancel.is_set() {
+                        stopped.store(true, AO::Relaxed);
+                    }
+                }
+            }
+            !(over.load(AO::Relaxed) || stopped.load(AO::Relaxed))
+        };
+        if step(root, &mut stack, &mut worst) {
+            while let Some(bx) = stack.pop() {
+                if !step(&bx, &mut stack, &mut worst) {
+                    break;
+                }
+            }
+        }
+        let now = used.fetch_add(local, AO::Relaxed) + local;
+        if now > budget {
+            over.store(true, AO::Relaxed);
+        }
+        (worst, total)
+    };
+    let roots: Vec<&Box_> = live.iter().filter(|b| b.bound > u).collect();
+    let (worst, total) = roots
+        .par_iter()
+        .with_max_len(1)
+        .map(|b| per_box(b))
+        .reduce(|| (f64::NEG_INFINITY, 0), |x, y| (x.0.max(y.0), x.1 + y.1));
+    cancel.check()?;
+    if over.load(AO::Relaxed) || total > budget {
+        return Ok(None);
+    }
+    // Boxes already at or under u keep their own brackets.
+    let kept = live
+        .iter()
+        .filter(|b| b.bound <= u)
+        .fold(worst, |w, b| w.max(b.bound));
+    Ok(Some((kept, total)))
+}
+
 /// An upper bound by adaptive bracketing, dropping boxes under `lower`;
 /// returns (upper, splits, why it stopped). Boxes whose bracket is within
 /// [`CLOSE_GAP`] of `lower` count as closed, so a closed bracket's upper
 /// bound is `lower + CLOSE_GAP`. `max_kept` caps the live boxes' memory
 /// in 4-byte units (one per point reference, `4d + 8` per box).
+///
+/// Two phases share the `max_splits` budget. Best first, the box of the
+/// largest bracket is halved until the cover closes, the budget is spent
+/// or the live boxes reach `max_kept`. From there the cover is refined
+/// depth first against a threshold `u` (each pass certifies `D* ≤ u` and
+/// holds only its stack), `u` lowered towards the floor by the gap the
+/// remaining budget is predicted to reach (pass cost ∝ gap^−e, `e` fitted
+/// from the passes so far, `d` at first). A pass that would exceed the
+/// budget stops the refinement at the last certified `u`.
 ///
 /// # Errors
 /// Bad points, [`Error::Cancelled`].
@@ -370,6 +633,12 @@ pub fn star_upper_bound_bracketing(
     cancel: Cancel<'_>,
 ) -> Result<(f64, usize, &'static str), Error> {
     points.check_unit_cube("star discrepancy")?;
+    if max_splits > MAX_SPLITS {
+        return Err(Error::param(
+            "max_splits",
+            format!("the bracketing takes at most MAX_SPLITS = 2^24 = {MAX_SPLITS} splits, got {max_splits}"),
+        ));
+    }
     let c = Cols::new(points);
     let (n, d) = (c.n, c.d);
     let inv = 1.0 / n as f64;
@@ -377,24 +646,37 @@ pub fn star_upper_bound_bracketing(
     let root_a = vec![0.0; d];
     let root_b = vec![1.0; d];
     let rel: Vec<u32> = (0..n as u32).collect();
-    heap.push(Box_ {
+    // Every point violates every axis of a = 0.
+    let viol = if d <= VIOL_MAX_DIM {
+        vec![d as u8; n]
+    } else {
+        Vec::new()
+    };
+    let root = Box_ {
         bound: bracket(&root_a, &root_b, 0, n, inv),
         a: root_a,
         b: root_b,
         open_a: 0,
         rel,
-    });
+        viol,
+    };
     // Boxes within CLOSE_GAP of the lower bound count as closed: the
     // brackets converge on the maximum from above and may never reach it
     // in floating point (one point in 1-D refined forever otherwise).
     let floor = lower + CLOSE_GAP;
     // Memory in 4-byte units: each live box holds its 2d corner
-    // coordinates (f64) and about 8 more words, each point reference one.
-    let per_box = 4 * d + 8;
-    let mut kept = n;
+    // coordinates (f64) and about 8 more words, each point reference one
+    // (and a byte of violated axes up to VIOL_MAX_DIM dimensions).
+    let per_box = 4 * (4 * d + 8);
+    let cap = max_kept.saturating_mul(4);
+    let mut kept = root.ref_bytes();
+    heap.push(root);
     let mut splits = 0usize;
     let mut stopped = "splits";
     let mut refused = f64::NEG_INFINITY;
+    // Boxes that can no longer be halved: their brackets are final.
+    let mut fixed = f64::NEG_INFINITY;
+    let mut sc = Scratch::default();
     while let Some(top) = heap.peek() {
         if top.bound <= floor {
             stopped = "closed";
@@ -403,7 +685,7 @@ pub fn star_upper_bound_bracketing(
         if splits >= max_splits {
             break;
         }
-        if kept.saturating_add(heap.len().saturating_mul(per_box)) > max_kept {
+        if kept.saturating_add(heap.len().saturating_mul(per_box)) > cap {
             stopped = "memory";
             break;
         }
@@ -411,79 +693,79 @@ pub fn star_upper_bound_bracketing(
             cancel.check()?;
         }
         let bx = heap.pop().unwrap_or_else(|| unreachable!());
-        kept -= bx.rel.len();
+        kept -= bx.ref_bytes();
+        let Some(children) = split(&c, &bx, inv, |v| v > floor, &mut sc) else {
+            fixed = fixed.max(bx.bound);
+            continue;
+        };
         splits += 1;
-        // The axis whose halving removes the most of vol(b) − vol(a): the
-        // largest (b_k − a_k) Π_{i≠k} b_i = vol(b) (1 − a_k / b_k), so the
-        // smallest a_k / b_k (b_k > 0: b only halves towards a ≥ 0). O(d)
-        // a split; the product form was O(d²), 0.7 ms a split in 1000-D,
-        // and underflowed to ties in high dimension.
-        let mut j = 0;
-        let mut ratio = f64::INFINITY;
-        for k in 0..d {
-            let r = bx.a[k] / bx.b[k];
-            if r < ratio {
-                ratio = r;
-                j = k;
-            }
-        }
-        let s = 0.5 * (bx.a[j] + bx.b[j]);
-        // Lower child: b_j = s. Upper child: a_j = s.
-        let mut rel_lo = Vec::new();
-        let mut rel_hi = Vec::new();
-        let mut moved = 0usize;
-        for &p in &bx.rel {
-            let xj = c.cols[j][p as usize];
-            if xj <= s {
-                rel_lo.push(p);
-            }
-            let below = xj < s && (0..d).all(|k| k == j || c.cols[k][p as usize] < bx.a[k]);
-            if below {
-                moved += 1;
-            } else {
-                rel_hi.push(p);
-            }
-        }
-        let mut b_lo = bx.b.clone();
-        b_lo[j] = s;
-        let mut a_hi = bx.a.clone();
-        a_hi[j] = s;
-        let lo = Box_ {
-            bound: bracket(&bx.a, &b_lo, bx.open_a, rel_lo.len(), inv),
-            a: bx.a,
-            b: b_lo,
-            open_a: bx.open_a,
-            rel: rel_lo,
-        };
-        let hi = Box_ {
-            bound: bracket(&a_hi, &bx.b, bx.open_a + moved, rel_hi.len(), inv),
-            a: a_hi,
-            b: bx.b,
-            open_a: bx.open_a + moved,
-            rel: rel_hi,
-        };
         if heap.try_reserve(2).is_err() {
             // The allocator refused: stop, keeping the children's bound.
             stopped = "memory";
-            refused = refused.max(lo.bound).max(hi.bound);
+            refused = refused.max(children[0].0).max(children[1].0);
             break;
         }
-        for child in [lo, hi] {
-            if child.bound > floor {
-                kept += child.rel.len();
-                heap.push(child);
-            }
+        for child in children.into_iter().filter_map(|(_, b)| b) {
+            kept += child.ref_bytes();
+            heap.push(child);
         }
     }
     if heap.is_empty() {
         stopped = "closed"; // every box dropped: nothing above the floor is left
     }
-    let upper = heap
+    let mut upper = heap
         .peek()
         .map_or(floor, |t| t.bound.max(floor))
         .max(refused)
-        .min(1.0);
-    Ok((upper.max(lower), splits, stopped))
+        .max(fixed);
+    if stopped == "memory" && refused == f64::NEG_INFINITY && splits < max_splits {
+        let live = heap.into_vec();
+        // The last pass: (gap reached, splits it took); the best-first
+        // phase counts as the first.
+        let mut last = (upper - floor, splits.max(1));
+        let mut expo = d as f64;
+        stopped = "splits";
+        loop {
+            let left = max_splits - splits;
+            if left == 0 {
+                break;
+            }
+            // The gap whose pass is predicted to take half what is left.
+            let want = 0.5 * left as f64;
+            let ratio = (last.1 as f64 / want).powf(1.0 / expo).clamp(0.05, 0.9);
+            let gap = (upper - floor) * ratio;
+            let u = if gap <= CLOSE_GAP { floor } else { floor + gap };
+            let Some((worst, used)) = deepen(&c, &live, u, floor, left, inv, cancel)? else {
+                splits = max_splits;
+                break;
+            };
+            splits += used;
+            let reached = worst.max(floor).max(fixed);
+            if reached >= upper {
+                // Held by boxes that can no longer be halved.
+                upper = reached.min(upper);
+                stopped = "resolution";
+                break;
+            }
+            let g = (reached - floor).max(CLOSE_GAP);
+            if last.0 > g && used > last.1 {
+                let e = (used as f64 / last.1 as f64).ln() / (last.0 / g).ln();
+                expo = e.clamp(1.0, 2.0 * d as f64);
+            }
+            last = (g, used.max(1));
+            upper = reached;
+            if upper <= floor {
+                stopped = "closed";
+                break;
+            }
+        }
+    }
+    if stopped == "closed" && fixed > floor {
+        stopped = "resolution";
+    } else if stopped == "memory" && refused == f64::NEG_INFINITY {
+        stopped = "splits"; // the cover was full when the budget ran out
+    }
+    Ok((upper.min(1.0).max(lower), splits, stopped))
 }
 
 /// Lower and upper bounds on the star discrepancy: threshold accepting,
