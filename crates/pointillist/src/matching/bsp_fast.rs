@@ -27,7 +27,7 @@
 //!   current owner when the pair's cost drops. The final 2-swaps along all
 //!   leaf orders are unchanged.
 
-use super::bsp::{final_rounds, sq_dist, two_swaps, Matching, Moments, Tree};
+use super::bsp::{final_rounds, sq_dist, Matching, Moments, Tree};
 use crate::cancel::Cancel;
 use crate::error::Error;
 use crate::seed::{Seed, Stream};
@@ -453,12 +453,80 @@ fn gather_points(src: &[f64], order: &[u32], d: usize) -> Vec<f64> {
     out
 }
 
+/// How many steps ahead the merge and swap loops prefetch their random
+/// accesses (they are bound by memory latency at 10^6 points).
+const AHEAD: usize = 16;
+
+/// A hint to bring `v[i]` into cache (nothing when `i` is out of range).
+#[inline(always)]
+fn prefetch<T>(v: &[T], i: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(r) = v.get(i) {
+        // SAFETY: a prefetch is only a hint to the cache; it never faults
+        // and reads nothing into the program, and `r` is a valid reference.
+        unsafe {
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                (r as *const T).cast(),
+            )
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (v, i);
+}
+
+/// The `d` coordinates of point `i` (`D` = d known at compile time, or 0).
+#[inline(always)]
+fn pt<const D: usize>(v: &[f64], i: usize, d: usize) -> &[f64] {
+    let d = if D == 0 { d } else { D };
+    &v[i * d..i * d + d]
+}
+
+/// `bsp::two_swaps` (the same swaps in the same order, so the same
+/// result), with the random accesses of the steps ahead prefetched.
+fn two_swaps<const D: usize>(
+    x: &[f64],
+    y: &[f64],
+    d: usize,
+    perm: &mut [u32],
+    cost: &mut [f64],
+    order: &[u32],
+) -> usize {
+    let dd = if D == 0 { d } else { D };
+    let c = |i: u32, j: u32| sq_dist(pt::<D>(x, i as usize, d), pt::<D>(y, j as usize, d));
+    let mut swaps = 0;
+    for k in 1..order.len() {
+        if let Some(&f) = order.get(k + 2 * AHEAD) {
+            let f = f as usize;
+            prefetch(perm, f);
+            prefetch(cost, f);
+            prefetch(x, f * dd);
+            prefetch(x, f * dd + dd - 1);
+        }
+        if let Some(&f) = order.get(k + AHEAD) {
+            let j = perm[f as usize] as usize;
+            prefetch(y, j * dd);
+            prefetch(y, j * dd + dd - 1);
+        }
+        let (a, b) = (order[k - 1], order[k]);
+        let (pa, pb) = (perm[a as usize], perm[b as usize]);
+        let (cab, cba) = (c(a, pb), c(b, pa));
+        if cab + cba < cost[a as usize] + cost[b as usize] {
+            perm[a as usize] = pb;
+            perm[b as usize] = pa;
+            cost[a as usize] = cab;
+            cost[b as usize] = cba;
+            swaps += 1;
+        }
+    }
+    swaps
+}
+
 /// Merges the bijection `q` (with its per-point costs `qc`) into `cur`:
 /// alternating cycles take the cheaper side (with `cycles`), then every x
 /// tries `q`'s target, swapping with its current owner when that lowers the
 /// pair's cost.
 #[allow(clippy::too_many_arguments)]
-fn merge_guided(
+fn merge_guided<const D: usize>(
     x: &[f64],
     y: &[f64],
     d: usize,
@@ -474,6 +542,9 @@ fn merge_guided(
     let n = cur.len();
     // inv_q is built in `inv`'s place, then inv is rebuilt from cur.
     for (i, &j) in q.iter().enumerate() {
+        if let Some(&f) = q.get(i + AHEAD) {
+            prefetch(inv, f as usize);
+        }
         inv[j as usize] = i as u32;
     }
     seen.iter_mut().for_each(|s| *s = false);
@@ -502,10 +573,27 @@ fn merge_guided(
         }
     }
     for (i, &j) in cur.iter().enumerate() {
+        if let Some(&f) = cur.get(i + AHEAD) {
+            prefetch(inv, f as usize);
+        }
         inv[j as usize] = i as u32;
     }
-    let c = |i: usize, j: usize| sq_dist(&x[i * d..i * d + d], &y[j * d..j * d + d]);
+    let dd = if D == 0 { d } else { D };
+    let c = |i: usize, j: usize| sq_dist(pt::<D>(x, i, d), pt::<D>(y, j, d));
     for a in 0..n {
+        // Prefetches (hints only; `inv` may change before they are used).
+        if let Some(&f) = q.get(a + 2 * AHEAD) {
+            prefetch(inv, f as usize);
+        }
+        if a + AHEAD < n {
+            let f = inv[q[a + AHEAD] as usize] as usize;
+            prefetch(cc, f);
+            prefetch(x, f * dd);
+            prefetch(x, f * dd + dd - 1);
+            let g = cur[a + AHEAD] as usize;
+            prefetch(y, g * dd);
+            prefetch(y, g * dd + dd - 1);
+        }
         let (b, bp) = (cur[a], q[a]);
         if b == bp {
             continue;
@@ -589,16 +677,31 @@ impl State {
         let mut q = vec![0u32; n];
         let mut order = vec![0u32; n];
         for (k, (&i, &j)) in ta.iter().zip(tb).enumerate() {
+            if let (Some(&f), Some(&g)) = (ta.get(k + 2 * AHEAD), tb.get(k + 2 * AHEAD)) {
+                prefetch(&self.inv_a, f as usize);
+                prefetch(&self.inv_b, g as usize);
+            }
+            if let Some(&f) = ta.get(k + AHEAD) {
+                prefetch(&q, self.inv_a[f as usize] as usize);
+            }
             let (i, j) = (self.inv_a[i as usize], self.inv_b[j as usize]);
             q[i as usize] = j;
             order[k] = i;
         }
         let (xr, yr) = (&self.xr, &self.yr);
         self.qc.par_iter_mut().enumerate().for_each(|(i, c)| {
+            if let Some(&f) = q.get(i + AHEAD) {
+                prefetch(yr, f as usize * d);
+            }
             let j = q[i] as usize;
             *c = sq_dist(&xr[i * d..i * d + d], &yr[j * d..j * d + d]);
         });
-        merge_guided(
+        let guided = match d {
+            2 => merge_guided::<2>,
+            3 => merge_guided::<3>,
+            _ => merge_guided::<0>,
+        };
+        guided(
             xr,
             yr,
             d,
@@ -669,12 +772,17 @@ pub(super) fn run(
     }
     absorb(&mut state, pending)?;
     let mut st = state.ok_or(Error::Cancelled)?;
+    let swap = match d {
+        2 => two_swaps::<2>,
+        3 => two_swaps::<3>,
+        _ => two_swaps::<0>,
+    };
     for _ in 0..final_rounds(n) {
         cancel.check()?;
         let mut swaps = 0usize;
         for o in &st.orders {
             cancel.check()?;
-            swaps += two_swaps(&st.xr, &st.yr, d, &mut st.cur, &mut st.cc, o);
+            swaps += swap(&st.xr, &st.yr, d, &mut st.cur, &mut st.cc, o);
         }
         if swaps == 0 {
             break;
