@@ -30,7 +30,7 @@
 use super::bsp::{final_rounds, sq_dist, Matching, Moments, Tree};
 use crate::cancel::Cancel;
 use crate::error::Error;
-use crate::seed::{Seed, Stream};
+use crate::seed::{next_below, Seed, Stream};
 use rayon::prelude::*;
 
 /// Nodes below this size are split by a plain select on their keys.
@@ -247,7 +247,247 @@ fn sums(recs: &[u32], d: usize) -> Moments {
     }
 }
 
-struct Builder<'c, 's, 'p, const S: usize> {
+/// A node's moments for Gaussian slicing, and the split direction they
+/// give: heap vectors for any `d` ([`Moments`]), or arrays for d ≤ 4
+/// ([`Small`]: the same arithmetic in the same order, without the ~30
+/// small allocations a node's direction took).
+trait NodeMoments: Sized {
+    /// The raw moments of a block of records.
+    fn of(recs: &[u32], d: usize) -> Self;
+    /// The moments of the rest of a block (`self` minus a part `o`).
+    fn minus(&self, o: &Self) -> Self;
+    /// Writes the Gaussian-slicing direction of the node with moments
+    /// `(a, b)` (covariances scaled by `unscale`) into `tree.pool` at `depth`.
+    fn direction(a: &Self, b: &Self, unscale: (f64, f64), tree: &mut Tree<'_>, depth: usize);
+}
+
+impl NodeMoments for Moments {
+    fn of(recs: &[u32], d: usize) -> Self {
+        sums(recs, d)
+    }
+
+    fn minus(&self, o: &Self) -> Self {
+        Moments::minus(self, o)
+    }
+
+    fn direction(a: &Self, b: &Self, unscale: (f64, f64), tree: &mut Tree<'_>, depth: usize) {
+        let d = tree.d;
+        let mut ca = a.covariance(d);
+        let mut cb = b.covariance(d);
+        ca.iter_mut().for_each(|v| *v *= unscale.0);
+        cb.iter_mut().for_each(|v| *v *= unscale.1);
+        let dir = tree.gaussian_direction(&ca, &cb);
+        tree.pool[depth * d..(depth + 1) * d].copy_from_slice(&dir);
+    }
+}
+
+/// A `D × D` matrix (D ≤ 4), row-major in the first `D²` entries.
+type Mat = [f64; 16];
+
+/// [`Moments`] of `D ≤ 4` coordinates in arrays (`s2[r·D + q]`, upper
+/// triangle).
+#[derive(Clone, Copy)]
+struct Small<const D: usize> {
+    count: f64,
+    s1: [f64; 4],
+    s2: Mat,
+}
+
+/// `bsp::symmetric_eigen` on a `D × D` array: the same Jacobi sweeps.
+fn eigen_small<const D: usize>(a: &Mat) -> ([f64; 4], Mat) {
+    let mut m = *a;
+    let mut v = [0.0; 16];
+    for i in 0..D {
+        v[i * D + i] = 1.0;
+    }
+    for _sweep in 0..64 {
+        let off: f64 = (0..D)
+            .flat_map(|i| (0..D).filter(move |&j| j != i).map(move |j| (i, j)))
+            .map(|(i, j)| m[i * D + j] * m[i * D + j])
+            .sum();
+        let diag: f64 = (0..D).map(|i| m[i * D + i] * m[i * D + i]).sum();
+        if off <= 1e-30 * diag.max(1e-300) {
+            break;
+        }
+        for p in 0..D {
+            for q in p + 1..D {
+                let apq = m[p * D + q];
+                if apq.abs() < 1e-300 {
+                    continue;
+                }
+                let (app, aqq) = (m[p * D + p], m[q * D + q]);
+                let theta = (aqq - app) / (2.0 * apq);
+                let sign = if theta >= 0.0 { 1.0 } else { -1.0 };
+                let t = sign / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..D {
+                    let (mkp, mkq) = (m[k * D + p], m[k * D + q]);
+                    m[k * D + p] = c * mkp - s * mkq;
+                    m[k * D + q] = s * mkp + c * mkq;
+                }
+                for k in 0..D {
+                    let (mpk, mqk) = (m[p * D + k], m[q * D + k]);
+                    m[p * D + k] = c * mpk - s * mqk;
+                    m[q * D + k] = s * mpk + c * mqk;
+                }
+                for k in 0..D {
+                    let (vkp, vkq) = (v[k * D + p], v[k * D + q]);
+                    v[k * D + p] = c * vkp - s * vkq;
+                    v[k * D + q] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    let mut w = [0.0; 4];
+    for i in 0..D {
+        w[i] = m[i * D + i];
+    }
+    (w, v)
+}
+
+/// `bsp::spectral` on a `D × D` array.
+fn spectral_small<const D: usize>(s: &Mat, f: impl Fn(f64) -> f64) -> Mat {
+    let (w, v) = eigen_small::<D>(s);
+    let mut fw = [0.0; 4];
+    for k in 0..D {
+        fw[k] = f(w[k].max(0.0));
+    }
+    let mut out = [0.0; 16];
+    for i in 0..D {
+        for j in 0..D {
+            out[i * D + j] = (0..D).map(|k| v[i * D + k] * fw[k] * v[j * D + k]).sum();
+        }
+    }
+    out
+}
+
+/// `bsp::matmul` on `D × D` arrays.
+fn matmul_small<const D: usize>(a: &Mat, b: &Mat) -> Mat {
+    let mut out = [0.0; 16];
+    for i in 0..D {
+        for k in 0..D {
+            let aik = a[i * D + k];
+            for j in 0..D {
+                out[i * D + j] += aik * b[k * D + j];
+            }
+        }
+    }
+    out
+}
+
+impl<const D: usize> Small<D> {
+    /// `Moments::covariance` times `unscale`.
+    fn covariance(&self, unscale: f64) -> Mat {
+        let m = self.count;
+        let mut cov = [0.0; 16];
+        for r in 0..D {
+            for q in r..D {
+                let v = self.s2[r * D + q] / m - (self.s1[r] / m) * (self.s1[q] / m);
+                cov[r * D + q] = v;
+                cov[q * D + r] = v;
+            }
+        }
+        let tr: f64 = (0..D).map(|i| cov[i * D + i]).sum::<f64>().max(0.0);
+        for i in 0..D {
+            cov[i * D + i] = cov[i * D + i].max(0.0) + 1e-12 * tr.max(1e-300);
+        }
+        cov[..D * D].iter_mut().for_each(|v| *v *= unscale);
+        cov
+    }
+}
+
+impl<const D: usize> NodeMoments for Small<D> {
+    fn of(recs: &[u32], d: usize) -> Self {
+        debug_assert_eq!(d, D);
+        let mut s1 = [0.0; 4];
+        let mut s2 = [0.0; 16];
+        if D == 3 {
+            // As `sums`: two interleaved accumulator sets.
+            let mut acc = [[0.0f64; 9]; 2];
+            let mut pairs = recs.chunks_exact(8);
+            let add = |a: &mut [f64; 9], r: &[u32]| {
+                let c0 = f32::from_bits(r[0]) as f64;
+                let c1 = f32::from_bits(r[1]) as f64;
+                let c2 = f32::from_bits(r[2]) as f64;
+                a[0] += c0;
+                a[1] += c1;
+                a[2] += c2;
+                a[3] += c0 * c0;
+                a[4] += c0 * c1;
+                a[5] += c0 * c2;
+                a[6] += c1 * c1;
+                a[7] += c1 * c2;
+                a[8] += c2 * c2;
+            };
+            for r in &mut pairs {
+                add(&mut acc[0], &r[..4]);
+                add(&mut acc[1], &r[4..]);
+            }
+            if pairs.remainder().len() == 4 {
+                add(&mut acc[0], pairs.remainder());
+            }
+            let t: [f64; 9] = std::array::from_fn(|k| acc[0][k] + acc[1][k]);
+            s1[..3].copy_from_slice(&t[..3]);
+            s2[0] = t[3];
+            s2[1] = t[4];
+            s2[2] = t[5];
+            s2[4] = t[6];
+            s2[5] = t[7];
+            s2[8] = t[8];
+        } else {
+            let mut c = [0.0; 4];
+            for r in recs.chunks_exact(D + 1) {
+                for k in 0..D {
+                    c[k] = f32::from_bits(r[k]) as f64;
+                    s1[k] += c[k];
+                }
+                for a in 0..D {
+                    for q in a..D {
+                        s2[a * D + q] += c[a] * c[q];
+                    }
+                }
+            }
+        }
+        Small {
+            count: (recs.len() / (D + 1)) as f64,
+            s1,
+            s2,
+        }
+    }
+
+    fn minus(&self, o: &Self) -> Self {
+        Small {
+            count: self.count - o.count,
+            s1: std::array::from_fn(|k| self.s1[k] - o.s1[k]),
+            s2: std::array::from_fn(|k| self.s2[k] - o.s2[k]),
+        }
+    }
+
+    /// `Tree::gaussian_direction` on arrays: the same operations in order.
+    fn direction(a: &Self, b: &Self, unscale: (f64, f64), tree: &mut Tree<'_>, depth: usize) {
+        let (ca, cb) = (a.covariance(unscale.0), b.covariance(unscale.1));
+        let sa = spectral_small::<D>(&ca, f64::sqrt);
+        let sai = spectral_small::<D>(&ca, |w| if w > 0.0 { 1.0 / w.sqrt() } else { 0.0 });
+        let mid = spectral_small::<D>(
+            &matmul_small::<D>(&matmul_small::<D>(&sa, &cb), &sa),
+            f64::sqrt,
+        );
+        let t = matmul_small::<D>(&matmul_small::<D>(&sai, &mid), &sai);
+        // Symmetrise against rounding.
+        let mut ts = [0.0; 16];
+        for k in 0..D * D {
+            ts[k] = 0.5 * (t[k] + t[(k % D) * D + k / D]);
+        }
+        let (_, v) = eigen_small::<D>(&ts);
+        let c = next_below(&mut tree.rng, D as u64) as usize;
+        for r in 0..D {
+            tree.pool[depth * D + r] = v[r * D + c];
+        }
+    }
+}
+
+struct Builder<'c, 's, 'p, const S: usize, M> {
     dirs: Tree<'c>,
     /// The two clouds' records (for their centres and scales).
     clouds: (&'p Records, &'p Records),
@@ -257,9 +497,10 @@ struct Builder<'c, 's, 'p, const S: usize> {
     order_a: Vec<u32>,
     order_b: Vec<u32>,
     dir32: Vec<f32>,
+    _moments: std::marker::PhantomData<M>,
 }
 
-impl<const S: usize> Builder<'_, '_, '_, S> {
+impl<const S: usize, M: NodeMoments> Builder<'_, '_, '_, S, M> {
     /// A node of 2 or 3 points: the optimal assignment among its points
     /// (at most any split's cost), X in position order.
     fn exact_leaf(&mut self, lo: usize, m: usize, buf: usize) {
@@ -307,14 +548,7 @@ impl<const S: usize> Builder<'_, '_, '_, S> {
         }
     }
 
-    fn split(
-        &mut self,
-        lo: usize,
-        hi: usize,
-        depth: usize,
-        buf: usize,
-        moments: Option<(Moments, Moments)>,
-    ) {
+    fn split(&mut self, lo: usize, hi: usize, depth: usize, buf: usize, moments: Option<(M, M)>) {
         let m = hi - lo;
         let d = self.dirs.d;
         let s = d + 1;
@@ -335,14 +569,7 @@ impl<const S: usize> Builder<'_, '_, '_, S> {
         }
         let gaussian = self.dirs.gaussian;
         match (&moments, gaussian && m >= 50) {
-            (Some((ma, mb)), true) => {
-                let mut ca = ma.covariance(d);
-                let mut cb = mb.covariance(d);
-                ca.iter_mut().for_each(|v| *v *= self.unscale.0);
-                cb.iter_mut().for_each(|v| *v *= self.unscale.1);
-                let dir = self.dirs.gaussian_direction(&ca, &cb);
-                self.dirs.pool[depth * d..(depth + 1) * d].copy_from_slice(&dir);
-            }
+            (Some((ma, mb)), true) => M::direction(ma, mb, self.unscale, &mut self.dirs, depth),
             _ => self.dirs.random_direction(depth),
         }
         for c in 0..d {
@@ -378,8 +605,8 @@ impl<const S: usize> Builder<'_, '_, '_, S> {
         let pivot = lo + k;
         let (left, right) = match moments {
             Some((ma, mb)) if gaussian && k >= 50 => {
-                let la = sums(&self.scr.a[nb][lo * s..pivot * s], d);
-                let lb = sums(&self.scr.b[nb][lo * s..pivot * s], d);
+                let la = M::of(&self.scr.a[nb][lo * s..pivot * s], d);
+                let lb = M::of(&self.scr.b[nb][lo * s..pivot * s], d);
                 let (ra, rb) = (ma.minus(&la), mb.minus(&lb));
                 (Some((la, lb)), Some((ra, rb)))
             }
@@ -393,7 +620,7 @@ impl<const S: usize> Builder<'_, '_, '_, S> {
 /// One tree: the leaf orders (X ids, Y ids) by position; incomplete (to be
 /// discarded) once `cancel` is set.
 #[allow(clippy::too_many_arguments)]
-fn build<const S: usize>(
+fn build<const S: usize, M: NodeMoments>(
     xa: &Records,
     yb: &Records,
     n: usize,
@@ -405,7 +632,7 @@ fn build<const S: usize>(
 ) -> (Vec<u32>, Vec<u32>) {
     scr.a[0].copy_from_slice(&xa.words);
     scr.b[0].copy_from_slice(&yb.words);
-    let mut b = Builder::<S> {
+    let mut b = Builder::<S, M> {
         dirs: Tree {
             cancel,
             d,
@@ -419,8 +646,9 @@ fn build<const S: usize>(
         order_a: vec![0; n],
         order_b: vec![0; n],
         dir32: vec![0.0; d],
+        _moments: std::marker::PhantomData,
     };
-    let moments = gaussian.then(|| (sums(&b.scr.a[0], d), sums(&b.scr.b[0], d)));
+    let moments = gaussian.then(|| (M::of(&b.scr.a[0], d), M::of(&b.scr.b[0], d)));
     b.split(0, n, 0, 0, moments);
     (b.order_a, b.order_b)
 }
@@ -437,11 +665,11 @@ fn build_any(
     scr: &mut Scratch,
 ) -> (Vec<u32>, Vec<u32>) {
     match d {
-        1 => build::<2>(xa, yb, n, d, gaussian, seed, cancel, scr),
-        2 => build::<3>(xa, yb, n, d, gaussian, seed, cancel, scr),
-        3 => build::<4>(xa, yb, n, d, gaussian, seed, cancel, scr),
-        4 => build::<5>(xa, yb, n, d, gaussian, seed, cancel, scr),
-        _ => build::<0>(xa, yb, n, d, gaussian, seed, cancel, scr),
+        1 => build::<2, Small<1>>(xa, yb, n, d, gaussian, seed, cancel, scr),
+        2 => build::<3, Small<2>>(xa, yb, n, d, gaussian, seed, cancel, scr),
+        3 => build::<4, Small<3>>(xa, yb, n, d, gaussian, seed, cancel, scr),
+        4 => build::<5, Small<4>>(xa, yb, n, d, gaussian, seed, cancel, scr),
+        _ => build::<0, Moments>(xa, yb, n, d, gaussian, seed, cancel, scr),
     }
 }
 
