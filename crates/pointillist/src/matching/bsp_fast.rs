@@ -1023,3 +1023,129 @@ pub(super) fn run(
     }
     Ok(Matching { perm, cost })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::seed::next_f64;
+
+    fn tree(seed: u64, d: usize) -> Tree<'static> {
+        Tree {
+            cancel: Cancel::NEVER,
+            d,
+            gaussian: true,
+            rng: Seed(seed).rng(Stream::Block, 0),
+            pool: vec![0.0; 4 * d],
+        }
+    }
+
+    /// Random records of `n` points: coordinates in [−1, 1], skewed per axis.
+    fn recs(n: usize, d: usize, seed: u64) -> Vec<u32> {
+        let mut rng = Seed(seed).rng(Stream::Block, 1);
+        let mut w = Vec::with_capacity(n * (d + 1));
+        for i in 0..n {
+            for c in 0..d {
+                let v = (2.0 * next_f64(&mut rng) - 1.0) * (1.0 + c as f64) / (d as f64);
+                w.push((v as f32).to_bits());
+            }
+            w.push(i as u32);
+        }
+        w
+    }
+
+    /// The array moments and directions of d ≤ 4 are bit-identical to the
+    /// heap path's (which `bsp_matching` used for every d before).
+    fn small_matches_heap<const D: usize>() {
+        let s = D + 1;
+        for (n, seed) in [
+            (1usize, 1u64),
+            (2, 2),
+            (7, 3),
+            (100, 4),
+            (1001, 5),
+            (4096, 6),
+        ] {
+            let (ra, rb) = (recs(n, D, seed), recs(n, D, seed + 100));
+            let k = n / 2;
+            let (ha, hb) = (Moments::of(&ra, D), Moments::of(&rb, D));
+            let (fa, fb) = (Small::<D>::of(&ra, D), Small::<D>::of(&rb, D));
+            let (hl, fl) = (
+                Moments::of(&ra[..k * s], D),
+                Small::<D>::of(&ra[..k * s], D),
+            );
+            let (hr, fr) = (ha.minus(&hl), fa.minus(&fl));
+            for (h, f) in [(&ha, &fa), (&hb, &fb), (&hl, &fl), (&hr, &fr)] {
+                assert_eq!(h.count.to_bits(), f.count.to_bits());
+                for r in 0..D {
+                    assert_eq!(h.s1[r].to_bits(), f.s1[r].to_bits());
+                    for q in r..D {
+                        assert_eq!(h.s2[r * D + q].to_bits(), f.s2[r * D + q].to_bits());
+                    }
+                }
+            }
+            for (pair_h, pair_f) in [((&ha, &hb), (&fa, &fb)), ((&hr, &hb), (&fr, &fb))] {
+                let unscale = (1.7, 0.3);
+                let (mut th, mut tf) = (tree(seed, D), tree(seed, D));
+                for depth in 0..3 {
+                    Moments::direction(pair_h.0, pair_h.1, unscale, &mut th, depth);
+                    Small::<D>::direction(pair_f.0, pair_f.1, unscale, &mut tf, depth);
+                }
+                let bits = |t: &Tree| t.pool.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&th), bits(&tf), "D = {D}, n = {n}");
+                assert_eq!(
+                    next_below(&mut th.rng, 1 << 40),
+                    next_below(&mut tf.rng, 1 << 40)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn small_moments_and_directions_are_bit_identical_to_the_heap_path() {
+        small_matches_heap::<1>();
+        small_matches_heap::<2>();
+        small_matches_heap::<3>();
+        small_matches_heap::<4>();
+    }
+
+    /// The prefetching 2-swaps make the same swaps as `bsp::two_swaps`.
+    #[test]
+    fn prefetched_two_swaps_match_the_reference() {
+        let mut rng = Seed(9).rng(Stream::Block, 0);
+        let mut shuffled = |n: usize| {
+            let mut v: Vec<u32> = (0..n as u32).collect();
+            for i in (1..n).rev() {
+                v.swap(i, next_below(&mut rng, i as u64 + 1) as usize);
+            }
+            v
+        };
+        for d in [1usize, 2, 3, 5] {
+            for n in [1usize, 2, 3, 40, 3000] {
+                let mut r = Seed(n as u64 + d as u64).rng(Stream::Block, 2);
+                let x: Vec<f64> = (0..n * d).map(|_| next_f64(&mut r)).collect();
+                let y: Vec<f64> = (0..n * d).map(|_| next_f64(&mut r)).collect();
+                let perm0 = shuffled(n);
+                let order = shuffled(n);
+                let cost0: Vec<f64> = (0..n)
+                    .map(|i| {
+                        let j = perm0[i] as usize;
+                        sq_dist(&x[i * d..i * d + d], &y[j * d..j * d + d])
+                    })
+                    .collect();
+                let (mut p1, mut c1) = (perm0.clone(), cost0.clone());
+                let s1 = super::super::bsp::two_swaps(&x, &y, d, &mut p1, &mut c1, &order);
+                let fast = match d {
+                    2 => two_swaps::<2>,
+                    3 => two_swaps::<3>,
+                    _ => two_swaps::<0>,
+                };
+                let (mut p2, mut c2) = (perm0.clone(), cost0.clone());
+                let s2 = fast(&x, &y, d, &mut p2, &mut c2, &order);
+                assert_eq!((s1, &p1), (s2, &p2));
+                let bits = |c: &[f64]| c.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&c1), bits(&c2));
+                assert!(n < 40 || s1 > 0);
+            }
+        }
+    }
+}
