@@ -259,6 +259,16 @@ trait NodeMoments: Sized {
     /// Writes the Gaussian-slicing direction of the node with moments
     /// `(a, b)` (covariances scaled by `unscale`) into `tree.pool` at `depth`.
     fn direction(a: &Self, b: &Self, unscale: (f64, f64), tree: &mut Tree<'_>, depth: usize);
+    /// What `direction` computes before its random draw, for two sibling
+    /// nodes at once (None: not precomputed, `direction` does it all).
+    type Pre: Copy;
+    fn pair(
+        left: (&Self, &Self),
+        right: (&Self, &Self),
+        unscale: (f64, f64),
+    ) -> Option<[Self::Pre; 2]>;
+    /// `direction` from its precomputed part.
+    fn draw(pre: &Self::Pre, tree: &mut Tree<'_>, depth: usize);
 }
 
 impl NodeMoments for Moments {
@@ -279,6 +289,12 @@ impl NodeMoments for Moments {
         let dir = tree.gaussian_direction(&ca, &cb);
         tree.pool[depth * d..(depth + 1) * d].copy_from_slice(&dir);
     }
+
+    type Pre = ();
+    fn pair(_: (&Self, &Self), _: (&Self, &Self), _: (f64, f64)) -> Option<[(); 2]> {
+        None
+    }
+    fn draw(_: &(), _: &mut Tree<'_>, _: usize) {}
 }
 
 /// A `D × D` matrix (D ≤ 4), row-major in the first `D²` entries.
@@ -293,6 +309,83 @@ struct Small<const D: usize> {
     s2: Mat,
 }
 
+/// One cyclic Jacobi sweep of `bsp::symmetric_eigen` on a `D × D` array
+/// (the same operations): true, with nothing changed, once converged.
+#[inline(always)]
+fn jacobi_sweep<const D: usize>(m: &mut Mat, v: &mut Mat) -> bool {
+    let off: f64 = (0..D)
+        .flat_map(|i| (0..D).filter(move |&j| j != i).map(move |j| (i, j)))
+        .map(|(i, j)| m[i * D + j] * m[i * D + j])
+        .sum();
+    let diag: f64 = (0..D).map(|i| m[i * D + i] * m[i * D + i]).sum();
+    if off <= 1e-30 * diag.max(1e-300) {
+        return true;
+    }
+    for p in 0..D {
+        for q in p + 1..D {
+            let apq = m[p * D + q];
+            if apq.abs() < 1e-300 {
+                continue;
+            }
+            let (app, aqq) = (m[p * D + p], m[q * D + q]);
+            let theta = (aqq - app) / (2.0 * apq);
+            let sign = if theta >= 0.0 { 1.0 } else { -1.0 };
+            let t = sign / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let c = 1.0 / (t * t + 1.0).sqrt();
+            let s = t * c;
+            for k in 0..D {
+                let (mkp, mkq) = (m[k * D + p], m[k * D + q]);
+                m[k * D + p] = c * mkp - s * mkq;
+                m[k * D + q] = s * mkp + c * mkq;
+            }
+            for k in 0..D {
+                let (mpk, mqk) = (m[p * D + k], m[q * D + k]);
+                m[p * D + k] = c * mpk - s * mqk;
+                m[q * D + k] = s * mpk + c * mqk;
+            }
+            for k in 0..D {
+                let (vkp, vkq) = (v[k * D + p], v[k * D + q]);
+                v[k * D + p] = c * vkp - s * vkq;
+                v[k * D + q] = s * vkp + c * vkq;
+            }
+        }
+    }
+    false
+}
+
+/// Eigen-decomposition of two `D × D` arrays at once, sweep by sweep (two
+/// independent dependency chains: the solve is bound by the latency of its
+/// divisions and square roots). Each is `bsp::symmetric_eigen`'s result.
+fn eigen_pair<const D: usize>(a: [&Mat; 2]) -> [([f64; 4], Mat); 2] {
+    let mut m = [*a[0], *a[1]];
+    let mut v = [[0.0; 16]; 2];
+    for vz in &mut v {
+        for i in 0..D {
+            vz[i * D + i] = 1.0;
+        }
+    }
+    let mut done = [false; 2];
+    for _sweep in 0..64 {
+        let [m0, m1] = &mut m;
+        let [v0, v1] = &mut v;
+        if !done[0] {
+            done[0] = jacobi_sweep::<D>(m0, v0);
+        }
+        if !done[1] {
+            done[1] = jacobi_sweep::<D>(m1, v1);
+        }
+        if done[0] && done[1] {
+            break;
+        }
+    }
+    std::array::from_fn(|z| {
+        (
+            std::array::from_fn(|i| if i < D { m[z][i * D + i] } else { 0.0 }),
+            v[z],
+        )
+    })
+}
+
 /// `bsp::symmetric_eigen` on a `D × D` array: the same Jacobi sweeps.
 fn eigen_small<const D: usize>(a: &Mat) -> ([f64; 4], Mat) {
     let mut m = *a;
@@ -301,42 +394,8 @@ fn eigen_small<const D: usize>(a: &Mat) -> ([f64; 4], Mat) {
         v[i * D + i] = 1.0;
     }
     for _sweep in 0..64 {
-        let off: f64 = (0..D)
-            .flat_map(|i| (0..D).filter(move |&j| j != i).map(move |j| (i, j)))
-            .map(|(i, j)| m[i * D + j] * m[i * D + j])
-            .sum();
-        let diag: f64 = (0..D).map(|i| m[i * D + i] * m[i * D + i]).sum();
-        if off <= 1e-30 * diag.max(1e-300) {
+        if jacobi_sweep::<D>(&mut m, &mut v) {
             break;
-        }
-        for p in 0..D {
-            for q in p + 1..D {
-                let apq = m[p * D + q];
-                if apq.abs() < 1e-300 {
-                    continue;
-                }
-                let (app, aqq) = (m[p * D + p], m[q * D + q]);
-                let theta = (aqq - app) / (2.0 * apq);
-                let sign = if theta >= 0.0 { 1.0 } else { -1.0 };
-                let t = sign / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for k in 0..D {
-                    let (mkp, mkq) = (m[k * D + p], m[k * D + q]);
-                    m[k * D + p] = c * mkp - s * mkq;
-                    m[k * D + q] = s * mkp + c * mkq;
-                }
-                for k in 0..D {
-                    let (mpk, mqk) = (m[p * D + k], m[q * D + k]);
-                    m[p * D + k] = c * mpk - s * mqk;
-                    m[q * D + k] = s * mpk + c * mqk;
-                }
-                for k in 0..D {
-                    let (vkp, vkq) = (v[k * D + p], v[k * D + q]);
-                    v[k * D + p] = c * vkp - s * vkq;
-                    v[k * D + q] = s * vkp + c * vkq;
-                }
-            }
         }
     }
     let mut w = [0.0; 4];
@@ -349,6 +408,11 @@ fn eigen_small<const D: usize>(a: &Mat) -> ([f64; 4], Mat) {
 /// `bsp::spectral` on a `D × D` array.
 fn spectral_small<const D: usize>(s: &Mat, f: impl Fn(f64) -> f64) -> Mat {
     let (w, v) = eigen_small::<D>(s);
+    from_eigen::<D>(&w, &v, f)
+}
+
+/// f(S) from the eigen-decomposition `(w, v)` of S (as `bsp::spectral`).
+fn from_eigen<const D: usize>(w: &[f64; 4], v: &Mat, f: impl Fn(f64) -> f64) -> Mat {
     let mut fw = [0.0; 4];
     for k in 0..D {
         fw[k] = f(w[k].max(0.0));
@@ -394,6 +458,24 @@ impl<const D: usize> Small<D> {
         }
         cov[..D * D].iter_mut().for_each(|v| *v *= unscale);
         cov
+    }
+
+    /// A^{½} B A^{½} from the eigen-decomposition `(wa, va)` of A.
+    fn mid(wa: &[f64; 4], va: &Mat, cb: &Mat) -> Mat {
+        let sa = from_eigen::<D>(wa, va, f64::sqrt);
+        matmul_small::<D>(&matmul_small::<D>(&sa, cb), &sa)
+    }
+
+    /// T = A^{-½} M A^{-½}, symmetrised against rounding, from the
+    /// eigen-decomposition of A and M = (A^{½} B A^{½})^{½}.
+    fn t(wa: &[f64; 4], va: &Mat, mid_sqrt: &Mat) -> Mat {
+        let sai = from_eigen::<D>(wa, va, |w| if w > 0.0 { 1.0 / w.sqrt() } else { 0.0 });
+        let t = matmul_small::<D>(&matmul_small::<D>(&sai, mid_sqrt), &sai);
+        let mut ts = [0.0; 16];
+        for k in 0..D * D {
+            ts[k] = 0.5 * (t[k] + t[(k % D) * D + k / D]);
+        }
+        ts
     }
 }
 
@@ -467,19 +549,38 @@ impl<const D: usize> NodeMoments for Small<D> {
     /// `Tree::gaussian_direction` on arrays: the same operations in order.
     fn direction(a: &Self, b: &Self, unscale: (f64, f64), tree: &mut Tree<'_>, depth: usize) {
         let (ca, cb) = (a.covariance(unscale.0), b.covariance(unscale.1));
-        let sa = spectral_small::<D>(&ca, f64::sqrt);
-        let sai = spectral_small::<D>(&ca, |w| if w > 0.0 { 1.0 / w.sqrt() } else { 0.0 });
-        let mid = spectral_small::<D>(
-            &matmul_small::<D>(&matmul_small::<D>(&sa, &cb), &sa),
-            f64::sqrt,
-        );
-        let t = matmul_small::<D>(&matmul_small::<D>(&sai, &mid), &sai);
-        // Symmetrise against rounding.
-        let mut ts = [0.0; 16];
-        for k in 0..D * D {
-            ts[k] = 0.5 * (t[k] + t[(k % D) * D + k / D]);
-        }
-        let (_, v) = eigen_small::<D>(&ts);
+        // One eigen-decomposition of `ca` for both of its functions (the
+        // heap path solves the same, deterministic, problem twice).
+        let (wa, va) = eigen_small::<D>(&ca);
+        let mid = Self::mid(&wa, &va, &cb);
+        let t = Self::t(&wa, &va, &spectral_small::<D>(&mid, f64::sqrt));
+        let (_, v) = eigen_small::<D>(&t);
+        Self::draw(&v, tree, depth);
+    }
+
+    /// The eigenvectors of T (columns); the draw picks one.
+    type Pre = Mat;
+
+    /// `direction` of two siblings up to the draw, their eigenproblems
+    /// solved in pairs.
+    fn pair(left: (&Self, &Self), right: (&Self, &Self), unscale: (f64, f64)) -> Option<[Mat; 2]> {
+        let ca = [left.0.covariance(unscale.0), right.0.covariance(unscale.0)];
+        let cb = [left.1.covariance(unscale.1), right.1.covariance(unscale.1)];
+        let ea = eigen_pair::<D>([&ca[0], &ca[1]]);
+        let mid: [Mat; 2] = std::array::from_fn(|z| Self::mid(&ea[z].0, &ea[z].1, &cb[z]));
+        let em = eigen_pair::<D>([&mid[0], &mid[1]]);
+        let t: [Mat; 2] = std::array::from_fn(|z| {
+            Self::t(
+                &ea[z].0,
+                &ea[z].1,
+                &from_eigen::<D>(&em[z].0, &em[z].1, f64::sqrt),
+            )
+        });
+        let et = eigen_pair::<D>([&t[0], &t[1]]);
+        Some([et[0].1, et[1].1])
+    }
+
+    fn draw(v: &Mat, tree: &mut Tree<'_>, depth: usize) {
         let c = next_below(&mut tree.rng, D as u64) as usize;
         for r in 0..D {
             tree.pool[depth * D + r] = v[r * D + c];
@@ -548,7 +649,15 @@ impl<const S: usize, M: NodeMoments> Builder<'_, '_, '_, S, M> {
         }
     }
 
-    fn split(&mut self, lo: usize, hi: usize, depth: usize, buf: usize, moments: Option<(M, M)>) {
+    fn split(
+        &mut self,
+        lo: usize,
+        hi: usize,
+        depth: usize,
+        buf: usize,
+        moments: Option<(M, M)>,
+        pre: Option<M::Pre>,
+    ) {
         let m = hi - lo;
         let d = self.dirs.d;
         let s = d + 1;
@@ -569,7 +678,10 @@ impl<const S: usize, M: NodeMoments> Builder<'_, '_, '_, S, M> {
         }
         let gaussian = self.dirs.gaussian;
         match (&moments, gaussian && m >= 50) {
-            (Some((ma, mb)), true) => M::direction(ma, mb, self.unscale, &mut self.dirs, depth),
+            (Some((ma, mb)), true) => match &pre {
+                Some(p) => M::draw(p, &mut self.dirs, depth),
+                None => M::direction(ma, mb, self.unscale, &mut self.dirs, depth),
+            },
             _ => self.dirs.random_direction(depth),
         }
         for c in 0..d {
@@ -612,8 +724,20 @@ impl<const S: usize, M: NodeMoments> Builder<'_, '_, '_, S, M> {
             }
             _ => (None, None),
         };
-        self.split(lo, pivot, depth + 1, nb, left);
-        self.split(pivot, hi, depth + 1, nb, right);
+        // Both children have ≥ 50 points when they have moments, so both
+        // take Gaussian directions: their eigenproblems are solved here in
+        // pairs, and each child only draws its eigenvector (in pre-order, as
+        // before: the draws are the only use of the random stream).
+        let pre = match (&left, &right) {
+            (Some((la, lb)), Some((ra, rb))) => M::pair((la, lb), (ra, rb), self.unscale),
+            _ => None,
+        };
+        let (pl, pr) = match pre {
+            Some([pl, pr]) => (Some(pl), Some(pr)),
+            None => (None, None),
+        };
+        self.split(lo, pivot, depth + 1, nb, left, pl);
+        self.split(pivot, hi, depth + 1, nb, right, pr);
     }
 }
 
@@ -649,7 +773,7 @@ fn build<const S: usize, M: NodeMoments>(
         _moments: std::marker::PhantomData,
     };
     let moments = gaussian.then(|| (M::of(&b.scr.a[0], d), M::of(&b.scr.b[0], d)));
-    b.split(0, n, 0, 0, moments);
+    b.split(0, n, 0, 0, moments, None);
     (b.order_a, b.order_b)
 }
 
@@ -1097,6 +1221,16 @@ mod tests {
                     next_below(&mut tf.rng, 1 << 40)
                 );
             }
+            // Siblings solved in pairs, then drawn in order, as one by one.
+            let unscale = (0.9, 2.5);
+            let (mut th, mut tf) = (tree(seed, D), tree(seed, D));
+            Moments::direction(&hl, &hb, unscale, &mut th, 0);
+            Moments::direction(&hr, &ha, unscale, &mut th, 1);
+            let [pl, pr] = Small::<D>::pair((&fl, &fb), (&fr, &fa), unscale).unwrap();
+            Small::<D>::draw(&pl, &mut tf, 0);
+            Small::<D>::draw(&pr, &mut tf, 1);
+            let bits = |t: &Tree| t.pool.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&th), bits(&tf), "pairs: D = {D}, n = {n}");
         }
     }
 
