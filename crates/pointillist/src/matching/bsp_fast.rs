@@ -25,7 +25,14 @@
 //!   each cycle, as before; below 2^17 points), then by a guided pass (Genest et al.'s): every
 //!   x tries the target the new tree gives it, swapping with that target's
 //!   current owner when the pair's cost drops. The final 2-swaps along all
-//!   leaf orders are unchanged.
+//!   leaf orders are unchanged. Merges and 2-swaps prefetch their random
+//!   accesses a few steps ahead (they are bound by memory latency).
+//! - **d ≤ 4.** Moments and Gaussian-slicing directions live in fixed arrays
+//!   ([`Small`]), one eigen-decomposition of A gives A^½ and A^−½, and a
+//!   node whose two children both take Gaussian directions solves their
+//!   eigenproblems in pairs (interleaved Jacobi sweeps); each child then only
+//!   draws its eigenvector, in pre-order as before. The arithmetic is the
+//!   heap path's, in the same order: the same directions bit for bit.
 
 use super::bsp::{final_rounds, sq_dist, Matching, Moments, Tree};
 use crate::cancel::Cancel;
