@@ -66,9 +66,14 @@ impl Seed {
 
     /// The pinned PRNG (`Pcg64Mcg`) for one stream and index.
     pub fn rng(self, stream: Stream, index: u64) -> Pcg64Mcg {
+        Pcg64Mcg::new(self.rng_state(stream, index))
+    }
+
+    /// The starting state of [`Seed::rng`]'s generator, for kernels that
+    /// step the same generator themselves (in batches).
+    pub(crate) fn rng_state(self, stream: Stream, index: u64) -> u128 {
         let s = self.derive(stream, index).0;
-        let state = ((mix64(s) as u128) << 64) | (s as u128) | 1;
-        Pcg64Mcg::new(state)
+        ((mix64(s) as u128) << 64) | (s as u128) | 1
     }
 
     /// The low 32 bits of the derived seed, for 32-bit scrambler keys.

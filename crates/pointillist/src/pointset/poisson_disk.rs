@@ -31,8 +31,9 @@ use crate::error::Error;
 use crate::metrics::neighbors::packing_radius;
 use crate::points::{Domain, PointSet};
 use crate::sampler::{check_memory, Sampler, ONE_MINUS_EPSILON};
-use crate::seed::{next_below, next_f64, Seed, Stream};
+use crate::seed::{next_below, next_f64, unit_f64, Seed, Stream};
 use crate::warp::normal_quantile;
+#[cfg(test)]
 use rand_core::Rng as _;
 use rand_pcg::Pcg64Mcg;
 
@@ -205,6 +206,13 @@ impl PoissonDisk {
         let mut g = Grid::new(self.dim, r, self.toroidal)?;
         let mut rng = self.seed.rng(Stream::Block, 0);
         match self.method {
+            // The plane steps the same generator itself ([`Offsets`]).
+            PoissonMethod::Bridson if self.dim == 2 => bridson_2d(
+                &mut g,
+                self.seed.rng_state(Stream::Block, 0),
+                self.candidates,
+                cancel,
+            )?,
             PoissonMethod::Bridson => bridson(&mut g, &mut rng, self.candidates, cancel)?,
             PoissonMethod::DartThrowing => darts(&mut g, &mut rng, self.max_failures, cancel)?,
             PoissonMethod::Maximal => maximal(&mut g, &mut rng, cancel)?,
@@ -441,11 +449,9 @@ impl Grid {
 /// Outer-loop rounds between cancellation polls.
 const POLL: u32 = 4096;
 
+/// Bridson in any dimension but 2 (the plane has [`bridson_2d`]).
 fn bridson(g: &mut Grid, rng: &mut Pcg64Mcg, k: u32, cancel: Cancel<'_>) -> Result<(), Error> {
     let d = g.dim;
-    if d == 2 {
-        return bridson_2d(g, rng, k, cancel);
-    }
     let r = g.r2.sqrt();
     let first: Vec<f64> = (0..d).map(|_| next_f64(rng)).collect();
     g.push(&first);
@@ -522,7 +528,312 @@ fn bridson(g: &mut Grid, rng: &mut Pcg64Mcg, k: u32, cancel: Cancel<'_>) -> Resu
 
 /// Bridson in the plane: one 64-bit draw gives both 32-bit offsets of a
 /// candidate in the square [−2r, 2r)², kept when it falls in the annulus.
-fn bridson_2d(g: &mut Grid, rng: &mut Pcg64Mcg, k: u32, cancel: Cancel<'_>) -> Result<(), Error> {
+///
+/// A base that has failed [`GATHER_AFTER`] candidates gathers, once, the
+/// points within 3r of itself (every point that can be within r of one of
+/// its candidates, which lie within 2r) into a short list, and tests its
+/// remaining candidates against that list without branches. A base selection
+/// that retires tests all k candidates, so the list replaces most of the
+/// 5 × 5-cell neighbourhood tests. The verdicts are those of the grid test
+/// (the same distance, formed the same way, over a superset of the points
+/// that can be closer than r), so the points are the same.
+fn bridson_2d(g: &mut Grid, state: u128, k: u32, cancel: Cancel<'_>) -> Result<(), Error> {
+    let r = g.r2.sqrt();
+    let r2 = g.r2;
+    let scale = 4.0 * r / 4_294_967_296.0;
+    let mut rng = Box::new(Offsets::new(state, scale, r, r2));
+    let first = [unit_f64(rng.next_u64()), unit_f64(rng.next_u64())];
+    g.push(&first);
+    // The active points by their coordinates: no second (missing) load
+    // from the point array per base.
+    let mut active = vec![first];
+    let mut round = 0u32;
+    let gi = g.g as i64;
+    // Lists only for bases whose whole 11 × 11 gathering block (±5 cells: 3r
+    // is under 4.25 cells of side ≥ r/√2·(1 − r), plus the base's own cell)
+    // is inside the grid, which also keeps every candidate on an interior
+    // cell (no wrap, no fold: the grid test's plain distance).
+    let listed = !g.scan_all && g.reach == 2 && 3.0 * r * g.inv_side < 4.5 && gi > 2 * LIST_REACH;
+    // A margin over (3r)²: extra points cannot change a verdict.
+    let gather2 = 9.5 * r2;
+    let mut xs = [f64::INFINITY; LIST_CAP];
+    let mut ys = [f64::INFINITY; LIST_CAP];
+    while !active.is_empty() {
+        round = round.wrapping_add(1);
+        if round.is_multiple_of(POLL) {
+            cancel.check()?;
+        }
+        let a = rng.next_below(active.len() as u64) as usize;
+        let [bx, by] = active[a];
+        let hx = ((bx * g.inv_side) as i64).min(gi - 1);
+        let hy = ((by * g.inv_side) as i64).min(gi - 1);
+        let can_list = listed
+            && hx >= LIST_REACH
+            && hx < gi - LIST_REACH
+            && hy >= LIST_REACH
+            && hy < gi - LIST_REACH;
+        // Entries of the list, rounded up to a multiple of 4 (0: no list yet).
+        let mut len = 0usize;
+        let mut placed = false;
+        for t in 0..k {
+            let (dx, dy) = rng.next_offset();
+            let (mut x, mut y) = (bx + dx, by + dy);
+            let ok = if len > 0 {
+                // An interior base: x and y are inside the cube.
+                let mut hit = false;
+                for (cx, cy) in xs[..len].chunks_exact(4).zip(ys[..len].chunks_exact(4)) {
+                    for j in 0..4 {
+                        let (ex, ey) = (x - cx[j], y - cy[j]);
+                        hit |= ex * ex + ey * ey < r2;
+                    }
+                }
+                !hit
+            } else {
+                if g.toroidal {
+                    // |offset| ≤ 2r < 1: one wrap suffices.
+                    x += if x < 0.0 {
+                        1.0
+                    } else if x >= 1.0 {
+                        -1.0
+                    } else {
+                        0.0
+                    };
+                    y += if y < 0.0 {
+                        1.0
+                    } else if y >= 1.0 {
+                        -1.0
+                    } else {
+                        0.0
+                    };
+                    x = x.min(ONE_MINUS_EPSILON);
+                    y = y.min(ONE_MINUS_EPSILON);
+                } else if !((0.0..1.0).contains(&x) && (0.0..1.0).contains(&y)) {
+                    continue;
+                }
+                let ok = if g.scan_all {
+                    g.far_enough(&[x, y])
+                } else {
+                    g.far_enough_2d(x, y)
+                };
+                if !ok && can_list && t + 1 == GATHER_AFTER {
+                    len = gather(g, hx, hy, bx, by, gather2, &mut xs, &mut ys);
+                }
+                ok
+            };
+            if ok {
+                g.push(&[x, y]);
+                active.push([x, y]);
+                placed = true;
+                break;
+            }
+        }
+        if !placed {
+            active.swap_remove(a);
+        }
+    }
+    Ok(())
+}
+
+/// Pcg64Mcg's multiplier (rand_pcg `Mcg128Xsl64`).
+const PCG_MULTIPLIER: u128 = 0x2360_ED05_1FC6_5DA4_4385_DF64_9FCC_F645;
+
+/// The multiplier to the 4th power: four interleaved chains of the generator.
+const PCG_MULTIPLIER_4: u128 = PCG_MULTIPLIER
+    .wrapping_mul(PCG_MULTIPLIER)
+    .wrapping_mul(PCG_MULTIPLIER)
+    .wrapping_mul(PCG_MULTIPLIER);
+
+/// Draws held by [`Offsets`] (a multiple of 64).
+const OFFSETS_LEN: usize = 512;
+
+/// Pcg64Mcg's output of a state (XSL-RR).
+#[inline]
+fn pcg_output(state: u128) -> u64 {
+    let rot = (state >> 122) as u32;
+    (((state >> 64) as u64) ^ (state as u64)).rotate_right(rot)
+}
+
+/// The pinned generator of [`Seed::rng`] (the same draws), stepped in
+/// batches of four interleaved chains, with each draw's 2D offset in the
+/// square [−2r, 2r)² and whether it falls in the annulus [r, 2r] computed
+/// ahead without branches. Bridson's rejection loop ("draw until the offset
+/// is in the annulus, at most 64 draws") then reads the next annulus bit
+/// instead of branching on every draw.
+struct Offsets {
+    /// The state of the last draw made (index `end − 1`).
+    state: u128,
+    pos: usize,
+    bits: [u64; OFFSETS_LEN],
+    dx: [f64; OFFSETS_LEN],
+    dy: [f64; OFFSETS_LEN],
+    /// Bit i: draw i falls in the annulus (one spare zero word).
+    annulus: [u64; OFFSETS_LEN / 64 + 1],
+    scale: f64,
+    r: f64,
+    /// The squared distance of the grid (not r·r, which may round differently).
+    r2: f64,
+}
+
+impl Offsets {
+    fn new(state: u128, scale: f64, r: f64, r2: f64) -> Self {
+        let mut o = Offsets {
+            state,
+            pos: OFFSETS_LEN,
+            bits: [0; OFFSETS_LEN],
+            dx: [0.0; OFFSETS_LEN],
+            dy: [0.0; OFFSETS_LEN],
+            annulus: [0; OFFSETS_LEN / 64 + 1],
+            scale,
+            r,
+            r2,
+        };
+        o.refill();
+        o
+    }
+
+    /// Moves the unread draws to the front and makes new ones behind them.
+    fn refill(&mut self) {
+        let keep = OFFSETS_LEN - self.pos;
+        self.bits.copy_within(self.pos.., 0);
+        self.dx.copy_within(self.pos.., 0);
+        self.dy.copy_within(self.pos.., 0);
+        self.pos = 0;
+        let mut s = [0u128; 4];
+        let mut t = self.state;
+        for v in s.iter_mut() {
+            t = t.wrapping_mul(PCG_MULTIPLIER);
+            *v = t;
+        }
+        let (scale, two_r) = (self.scale, 2.0 * self.r);
+        let mut i = keep;
+        while i < OFFSETS_LEN {
+            for (j, v) in s.iter_mut().enumerate() {
+                if i + j < OFFSETS_LEN {
+                    let b = pcg_output(*v);
+                    self.bits[i + j] = b;
+                    // The offsets of the rejection loop, formed as it forms them.
+                    self.dx[i + j] = (b >> 32) as f64 * scale - two_r;
+                    self.dy[i + j] = (b & 0xffff_ffff) as f64 * scale - two_r;
+                    self.state = *v;
+                }
+                *v = v.wrapping_mul(PCG_MULTIPLIER_4);
+            }
+            i += 4;
+        }
+        let (r2, r4) = (self.r2, 4.0 * self.r2);
+        for (w, word) in self.annulus[..OFFSETS_LEN / 64].iter_mut().enumerate() {
+            let mut m = 0u64;
+            for t in 0..64 {
+                let (dx, dy) = (self.dx[64 * w + t], self.dy[64 * w + t]);
+                let q = dx * dx + dy * dy;
+                m |= u64::from(q >= r2 && q <= r4) << t;
+            }
+            *word = m;
+        }
+    }
+
+    /// The next draw, as `Pcg64Mcg::next_u64`.
+    #[inline]
+    fn next_u64(&mut self) -> u64 {
+        if self.pos == OFFSETS_LEN {
+            self.refill();
+        }
+        self.pos += 1;
+        self.bits[self.pos - 1]
+    }
+
+    /// As [`crate::seed::next_below`].
+    #[inline]
+    fn next_below(&mut self, bound: u64) -> u64 {
+        debug_assert!(bound > 0);
+        let threshold = bound.wrapping_neg() % bound;
+        loop {
+            let m = (self.next_u64() as u128) * (bound as u128);
+            if (m as u64) >= threshold {
+                return (m >> 64) as u64;
+            }
+        }
+    }
+
+    /// The offset of the first of the next draws in the annulus, the 64th
+    /// draw when none of 64 is; consumes the draws up to it.
+    #[inline]
+    fn next_offset(&mut self) -> (f64, f64) {
+        if self.pos + 64 > OFFSETS_LEN {
+            self.refill();
+        }
+        let (w, sh) = (self.pos / 64, self.pos % 64);
+        let mut window = self.annulus[w] >> sh;
+        if sh > 0 {
+            window |= self.annulus[w + 1] << (64 - sh);
+        }
+        let j = self.pos
+            + if window != 0 {
+                window.trailing_zeros() as usize
+            } else {
+                63
+            };
+        self.pos = j + 1;
+        (self.dx[j], self.dy[j])
+    }
+}
+
+/// Failed candidates after which a base gathers its neighbour list.
+const GATHER_AFTER: u32 = 3;
+
+/// Cells gathered on each side of the base's cell.
+const LIST_REACH: i64 = 5;
+
+/// Room for every cell of the gathering block plus the padding to 4.
+const LIST_CAP: usize = ((2 * LIST_REACH + 1) * (2 * LIST_REACH + 1)) as usize + 4;
+
+/// The points of the (2·LIST_REACH + 1)² cells around cell (hx, hy) whose
+/// squared distance to (bx, by) is under `lim`, into `xs`/`ys` (branch-free
+/// compaction), padded with infinities to a multiple of 4; returns that
+/// length, at least 4. **Precondition:** the block is inside the grid.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn gather(
+    g: &Grid,
+    hx: i64,
+    hy: i64,
+    bx: f64,
+    by: f64,
+    lim: f64,
+    xs: &mut [f64; LIST_CAP],
+    ys: &mut [f64; LIST_CAP],
+) -> usize {
+    let gi = g.g as i64;
+    let w = (2 * LIST_REACH + 1) as usize;
+    let mut m = 0usize;
+    for ox in -LIST_REACH..=LIST_REACH {
+        let at = 2 * ((hx + ox) * gi + hy - LIST_REACH) as usize;
+        let row = &g.cells[at..at + 2 * w];
+        for c in row.chunks_exact(2) {
+            let (ex, ey) = (c[0] - bx, c[1] - by);
+            // An empty cell holds NaN, whose distance compares false.
+            let keep = ex * ex + ey * ey < lim;
+            xs[m] = c[0];
+            ys[m] = c[1];
+            m += usize::from(keep);
+        }
+    }
+    let len = (m.max(1) + 3) & !3;
+    xs[m..len].fill(f64::INFINITY);
+    ys[m..len].fill(f64::INFINITY);
+    len
+}
+
+/// [`bridson_2d`] as it was before the batched draws and the per-base
+/// neighbour lists, on the `Pcg64Mcg` of [`Seed::rng`] (kept as the test
+/// oracle: the fast loop must match it bit for bit).
+#[cfg(test)]
+fn bridson_2d_reference(
+    g: &mut Grid,
+    rng: &mut Pcg64Mcg,
+    k: u32,
+    cancel: Cancel<'_>,
+) -> Result<(), Error> {
     let r = g.r2.sqrt();
     let (r2, r4) = (g.r2, 4.0 * g.r2);
     let scale = 4.0 * r / 4_294_967_296.0;
@@ -828,5 +1139,75 @@ impl PoissonDisk {
             dim,
             domain: Domain::UnitCube,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// [`Offsets`] gives the draws, bounded integers and annulus offsets of
+    /// the `Pcg64Mcg` rejection loop it replaces, across refills.
+    #[test]
+    fn offsets_follow_the_pinned_generator() {
+        for seed in 0..4u64 {
+            let r = 0.01 + 0.02 * seed as f64;
+            let r2 = r * r;
+            let scale = 4.0 * r / 4_294_967_296.0;
+            let mut rng = Seed(seed).rng(Stream::Block, 0);
+            let mut fast = Offsets::new(Seed(seed).rng_state(Stream::Block, 0), scale, r, r2);
+            for step in 0..5000u64 {
+                match step % 3 {
+                    0 => assert_eq!(fast.next_u64(), rng.next_u64()),
+                    1 => {
+                        let bound = 1 + step * 7919 % 1000;
+                        assert_eq!(fast.next_below(bound), next_below(&mut rng, bound));
+                    }
+                    _ => {
+                        let (mut dx, mut dy);
+                        let mut tries = 0;
+                        loop {
+                            let bits = rng.next_u64();
+                            dx = (bits >> 32) as f64 * scale - 2.0 * r;
+                            dy = (bits & 0xffff_ffff) as f64 * scale - 2.0 * r;
+                            let q = dx * dx + dy * dy;
+                            tries += 1;
+                            if (q >= r2 && q <= 4.0 * r2) || tries == 64 {
+                                break;
+                            }
+                        }
+                        let (fx, fy) = fast.next_offset();
+                        assert_eq!((fx.to_bits(), fy.to_bits()), (dx.to_bits(), dy.to_bits()));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The batched, listed Bridson loop in the plane places the points of
+    /// the loop it replaces, bit for bit (square and torus, grids from one
+    /// that scans every point to ones with interior bases).
+    #[test]
+    fn bridson_2d_matches_the_reference_loop() {
+        for toroidal in [true, false] {
+            for (i, &r) in [0.3, 0.07, 0.02, 0.011, 0.004].iter().enumerate() {
+                for k in [2u32, 8, 30] {
+                    let seed = Seed(i as u64 * 31 + u64::from(k));
+                    let mut a = Grid::new(2, r, toroidal).unwrap();
+                    let mut b = Grid::new(2, r, toroidal).unwrap();
+                    bridson_2d(&mut a, seed.rng_state(Stream::Block, 0), k, Cancel::NEVER).unwrap();
+                    bridson_2d_reference(&mut b, &mut seed.rng(Stream::Block, 0), k, Cancel::NEVER)
+                        .unwrap();
+                    assert_eq!(a.pts.len(), b.pts.len(), "r {r} k {k} toroidal {toroidal}");
+                    assert!(
+                        a.pts
+                            .iter()
+                            .zip(&b.pts)
+                            .all(|(x, y)| x.to_bits() == y.to_bits()),
+                        "r {r} k {k} toroidal {toroidal}"
+                    );
+                }
+            }
+        }
     }
 }
