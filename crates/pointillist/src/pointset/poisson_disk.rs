@@ -352,6 +352,7 @@ impl Grid {
     }
 
     /// The 2D case unrolled (the hot loop of Bridson in the plane).
+    #[inline(always)]
     fn far_enough_2d(&self, x: f64, y: f64) -> bool {
         let g = self.g as i64;
         let hx = ((x * self.inv_side) as i64).min(g - 1);
@@ -538,6 +539,33 @@ fn bridson(g: &mut Grid, rng: &mut Pcg64Mcg, k: u32, cancel: Cancel<'_>) -> Resu
 /// (the same distance, formed the same way, over a superset of the points
 /// that can be closer than r), so the points are the same.
 fn bridson_2d(g: &mut Grid, state: u128, k: u32, cancel: Cancel<'_>) -> Result<(), Error> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: AVX2 was detected at run time.
+        return unsafe { bridson_2d_avx2(g, state, k, cancel) };
+    }
+    bridson_2d_portable(g, state, k, cancel)
+}
+
+/// [`bridson_2d_portable`] compiled for AVX2 (4-wide list tests and
+/// gathers; no FMA, so the same arithmetic).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn bridson_2d_avx2(
+    g: &mut Grid,
+    state: u128,
+    k: u32,
+    cancel: Cancel<'_>,
+) -> Result<(), Error> {
+    bridson_2d_portable(g, state, k, cancel)
+}
+
+/// The body of [`bridson_2d`], for any target.
+#[inline(always)]
+fn bridson_2d_portable(g: &mut Grid, state: u128, k: u32, cancel: Cancel<'_>) -> Result<(), Error> {
     let r = g.r2.sqrt();
     let r2 = g.r2;
     let scale = 4.0 * r / 4_294_967_296.0;
@@ -556,6 +584,7 @@ fn bridson_2d(g: &mut Grid, state: u128, k: u32, cancel: Cancel<'_>) -> Result<(
     let listed = !g.scan_all && g.reach == 2 && 3.0 * r * g.inv_side < 4.5 && gi > 2 * LIST_REACH;
     // A margin over (3r)²: extra points cannot change a verdict.
     let gather2 = 9.5 * r2;
+    let half = gather_rows(1.0 / g.g as f64, gather2);
     let mut xs = [f64::INFINITY; LIST_CAP];
     let mut ys = [f64::INFINITY; LIST_CAP];
     while !active.is_empty() {
@@ -616,7 +645,7 @@ fn bridson_2d(g: &mut Grid, state: u128, k: u32, cancel: Cancel<'_>) -> Result<(
                     g.far_enough_2d(x, y)
                 };
                 if !ok && can_list && t + 1 == GATHER_AFTER {
-                    len = gather(g, hx, hy, bx, by, gather2, &mut xs, &mut ys);
+                    len = gather(g, hx, hy, bx, by, gather2, &half, &mut xs, &mut ys);
                 }
                 ok
             };
@@ -784,15 +813,19 @@ const GATHER_AFTER: u32 = 3;
 /// Cells gathered on each side of the base's cell.
 const LIST_REACH: i64 = 5;
 
-/// Room for every cell of the gathering block plus the padding to 4.
-const LIST_CAP: usize = ((2 * LIST_REACH + 1) * (2 * LIST_REACH + 1)) as usize + 4;
+/// Rows of the gathering block.
+const LIST_ROWS: usize = (2 * LIST_REACH + 1) as usize;
 
-/// The points of the (2·LIST_REACH + 1)² cells around cell (hx, hy) whose
-/// squared distance to (bx, by) is under `lim`, into `xs`/`ys` (branch-free
-/// compaction), padded with infinities to a multiple of 4; returns that
-/// length, at least 4. **Precondition:** the block is inside the grid.
+/// Room for every cell of the gathering block plus the padding to 4.
+const LIST_CAP: usize = LIST_ROWS * LIST_ROWS + 4;
+
+/// The points of the cells around cell (hx, hy) (row `ox` spans
+/// `half[ox + LIST_REACH]` cells each side) whose squared distance to
+/// (bx, by) is under `lim`, into `xs`/`ys` (branch-free compaction), padded
+/// with infinities to a multiple of 4; returns that length, at least 4.
+/// **Precondition:** the block is inside the grid.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn gather(
     g: &Grid,
     hx: i64,
@@ -800,15 +833,18 @@ fn gather(
     bx: f64,
     by: f64,
     lim: f64,
+    half: &[i64; LIST_ROWS],
     xs: &mut [f64; LIST_CAP],
     ys: &mut [f64; LIST_CAP],
 ) -> usize {
     let gi = g.g as i64;
-    let w = (2 * LIST_REACH + 1) as usize;
     let mut m = 0usize;
-    for ox in -LIST_REACH..=LIST_REACH {
-        let at = 2 * ((hx + ox) * gi + hy - LIST_REACH) as usize;
-        let row = &g.cells[at..at + 2 * w];
+    for (ox, &h) in (-LIST_REACH..=LIST_REACH).zip(half) {
+        if h < 0 {
+            continue;
+        }
+        let at = 2 * ((hx + ox) * gi + hy - h) as usize;
+        let row = &g.cells[at..at + 2 * (2 * h as usize + 1)];
         for c in row.chunks_exact(2) {
             let (ex, ey) = (c[0] - bx, c[1] - by);
             // An empty cell holds NaN, whose distance compares false.
@@ -822,6 +858,22 @@ fn gather(
     xs[m..len].fill(f64::INFINITY);
     ys[m..len].fill(f64::INFINITY);
     len
+}
+
+/// Per row of the gathering block, how many cells each side of the base's
+/// column can hold a point within √lim of a point of the base's cell (the
+/// gap between the cells, per axis (|offset| − 1)·side, under √lim); −1: none.
+fn gather_rows(side: f64, lim: f64) -> [i64; LIST_ROWS] {
+    let gap = |o: i64| ((o.abs() - 1).max(0) as f64 * side).powi(2);
+    let mut half = [-1i64; LIST_ROWS];
+    for (ox, h) in (-LIST_REACH..=LIST_REACH).zip(half.iter_mut()) {
+        for oy in 0..=LIST_REACH {
+            if gap(ox) + gap(oy) < lim {
+                *h = oy;
+            }
+        }
+    }
+    half
 }
 
 /// [`bridson_2d`] as it was before the batched draws and the per-base
@@ -1193,19 +1245,27 @@ mod tests {
             for (i, &r) in [0.3, 0.07, 0.02, 0.011, 0.004].iter().enumerate() {
                 for k in [2u32, 8, 30] {
                     let seed = Seed(i as u64 * 31 + u64::from(k));
-                    let mut a = Grid::new(2, r, toroidal).unwrap();
                     let mut b = Grid::new(2, r, toroidal).unwrap();
-                    bridson_2d(&mut a, seed.rng_state(Stream::Block, 0), k, Cancel::NEVER).unwrap();
                     bridson_2d_reference(&mut b, &mut seed.rng(Stream::Block, 0), k, Cancel::NEVER)
                         .unwrap();
-                    assert_eq!(a.pts.len(), b.pts.len(), "r {r} k {k} toroidal {toroidal}");
-                    assert!(
-                        a.pts
-                            .iter()
-                            .zip(&b.pts)
-                            .all(|(x, y)| x.to_bits() == y.to_bits()),
-                        "r {r} k {k} toroidal {toroidal}"
-                    );
+                    for portable in [false, true] {
+                        let mut a = Grid::new(2, r, toroidal).unwrap();
+                        let state = seed.rng_state(Stream::Block, 0);
+                        if portable {
+                            bridson_2d_portable(&mut a, state, k, Cancel::NEVER).unwrap();
+                        } else {
+                            bridson_2d(&mut a, state, k, Cancel::NEVER).unwrap();
+                        }
+                        let what = format!("r {r} k {k} toroidal {toroidal} portable {portable}");
+                        assert_eq!(a.pts.len(), b.pts.len(), "{what}");
+                        assert!(
+                            a.pts
+                                .iter()
+                                .zip(&b.pts)
+                                .all(|(x, y)| x.to_bits() == y.to_bits()),
+                            "{what}"
+                        );
+                    }
                 }
             }
         }
