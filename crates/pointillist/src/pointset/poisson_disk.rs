@@ -582,8 +582,9 @@ fn bridson_2d_portable(g: &mut Grid, state: u128, k: u32, cancel: Cancel<'_>) ->
     // is inside the grid, which also keeps every candidate on an interior
     // cell (no wrap, no fold: the grid test's plain distance).
     let listed = !g.scan_all && g.reach == 2 && 3.0 * r * g.inv_side < 4.5 && gi > 2 * LIST_REACH;
-    // A margin over (3r)²: extra points cannot change a verdict.
-    let gather2 = 9.5 * r2;
+    // (3r)² with a margin for rounding (offsets, candidates and distances
+    // round at ~1e-16 relative): extra points cannot change a verdict.
+    let gather2 = 9.0 * r2 * (1.0 + 1e-6);
     let half = gather_rows(1.0 / g.g as f64, gather2);
     let mut xs = [f64::INFINITY; LIST_CAP];
     let mut ys = [f64::INFINITY; LIST_CAP];
