@@ -712,6 +712,176 @@ impl KdTree {
         }
     }
 
+    /// The squared distances `d2` of the pairs of [`KdTree::for_each_pair_from`]
+    /// (the same pairs, values and order), appended to `d2`; with `w`, each
+    /// pair's cube edge product `Π_k (1 − |Δ_k|)` (the factors in axis
+    /// order, from 1) appended to `w`. Where the CPU has AVX-512 F, the
+    /// leaf distances are taken 8 at a time and the pairs within reach
+    /// compressed into the buffers, with no call per pair.
+    pub(crate) fn pair_d2_from(
+        &self,
+        block: Block,
+        reach2: f64,
+        toroidal: bool,
+        d2: &mut Vec<f64>,
+        w: Option<&mut Vec<f64>>,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            let mut none = Vec::new();
+            let (wv, want) = match w {
+                Some(w) => (w, true),
+                None => (&mut none, false),
+            };
+            macro_rules! go {
+                ($d:literal, $t:literal) => {
+                    // SAFETY: AVX-512 F was detected at run time just above.
+                    unsafe { self.pair_d2_avx512::<$d, $t>(block, reach2, d2, wv, want) }
+                };
+            }
+            match (self.dim, toroidal) {
+                (4, false) => go!(4, false),
+                (5, false) => go!(5, false),
+                (6, false) => go!(6, false),
+                (7, false) => go!(7, false),
+                (8, false) => go!(8, false),
+                (4, true) => go!(4, true),
+                (5, true) => go!(5, true),
+                (6, true) => go!(6, true),
+                (7, true) => go!(7, true),
+                (8, true) => go!(8, true),
+                _ => unreachable!("the k-d tree serves 4..=8 dimensions"),
+            }
+            return;
+        }
+        match w {
+            Some(w) => self.for_each_pair_from(block, reach2, toroidal, &mut |qa, qb, v| {
+                d2.push(v);
+                let mut e = 1.0;
+                for (&a, &b) in self.coords(qa).iter().zip(self.coords(qb)) {
+                    e *= 1.0 - delta(a, b, false);
+                }
+                w.push(e);
+            }),
+            None => self.for_each_pair_from(block, reach2, toroidal, &mut |_, _, v| d2.push(v)),
+        }
+    }
+
+    /// [`KdTree::pair_d2_from`] in AVX-512 F: the walk of
+    /// [`KdTree::pairs_from`] (the same pruning, in the same order) with
+    /// the leaf distances as [`KdTree::block_d2`] computes them, lane by
+    /// lane (no FMA: identical values). `want_w`: also the edge products
+    /// (cube only).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn pair_d2_avx512<const D: usize, const T: bool>(
+        &self,
+        block: Block,
+        reach2: f64,
+        d2: &mut Vec<f64>,
+        w: &mut Vec<f64>,
+        want_w: bool,
+    ) {
+        use std::arch::x86_64::*;
+        let want_w = want_w && !T;
+        let limit = _mm512_set1_pd(reach2 * (1.0 + 1e-9));
+        let reach = _mm512_set1_pd(reach2);
+        let (one, zero) = (_mm512_set1_pd(1.0), _mm512_setzero_pd());
+        let (q0, len) = (block.q0 as usize, block.len as usize);
+        let lanes = ((1u32 << len) - 1) as __mmask8;
+        let qs = &self.soa[block.blk as usize * D * LANES..(block.blk as usize + 1) * D * LANES];
+        let mut xq = [zero; D];
+        for (k, x) in xq.iter_mut().enumerate() {
+            *x = _mm512_loadu_pd(qs[k * LANES..].as_ptr());
+        }
+        let mut stack: Vec<u32> = Vec::with_capacity(64);
+        stack.push(0);
+        while let Some(c) = stack.pop() {
+            let node = &self.nodes[c as usize];
+            // Every point of the node comes before the block: no pair qa < qb.
+            if node.hi as usize <= q0 {
+                continue;
+            }
+            // `group_box_d2`, 8 lanes at once.
+            let b = &self.boxes[2 * D * c as usize..2 * D * (c as usize + 1)];
+            let mut acc = zero;
+            for k in 0..D {
+                let a = _mm512_sub_pd(_mm512_set1_pd(b[k]), xq[k]);
+                let e = _mm512_sub_pd(xq[k], _mm512_set1_pd(b[D + k]));
+                let mut g = _mm512_max_pd(a, e);
+                if T {
+                    let o = _mm512_add_pd(one, _mm512_min_pd(a, e));
+                    g = _mm512_min_pd(o, g);
+                }
+                g = _mm512_max_pd(g, zero);
+                acc = _mm512_add_pd(acc, _mm512_mul_pd(g, g));
+            }
+            let mut near = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(lanes, acc, limit);
+            if near == 0 {
+                continue;
+            }
+            if node.left != 0 {
+                stack.push(node.right);
+                stack.push(node.left);
+                continue;
+            }
+            let (lo, hi) = (node.lo as usize, node.hi as usize);
+            while near != 0 {
+                let l = near.trailing_zeros() as usize;
+                near &= near - 1;
+                let qa = q0 + l;
+                let p = &self.pts[qa * D..(qa + 1) * D];
+                let mut pv = [zero; D];
+                for (v, &x) in pv.iter_mut().zip(p) {
+                    *v = _mm512_set1_pd(x);
+                }
+                for (bi, qb0) in (lo..hi).step_by(LANES).enumerate() {
+                    if qb0 + LANES <= qa + 1 {
+                        continue;
+                    }
+                    let blk = node.blk as usize + bi;
+                    let s = &self.soa[blk * D * LANES..(blk + 1) * D * LANES];
+                    let mut acc = zero;
+                    let mut e = one;
+                    for k in 0..D {
+                        let y = _mm512_loadu_pd(s[k * LANES..].as_ptr());
+                        let mut d = _mm512_abs_pd(_mm512_sub_pd(y, pv[k]));
+                        if T {
+                            let o = _mm512_sub_pd(one, d);
+                            d = _mm512_min_pd(o, d);
+                        }
+                        acc = _mm512_add_pd(acc, _mm512_mul_pd(d, d));
+                        if want_w {
+                            e = _mm512_mul_pd(e, _mm512_sub_pd(one, d));
+                        }
+                    }
+                    // Lanes within reach, past the block's end or not after qa cleared.
+                    let mut bits = ((1u32 << (hi - qb0).min(LANES)) - 1) as u8;
+                    if qb0 <= qa {
+                        bits &= !(((2u32 << (qa - qb0)) - 1) as u8);
+                    }
+                    let bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(bits, acc, reach);
+                    if bits == 0 {
+                        continue;
+                    }
+                    let cnt = bits.count_ones() as usize;
+                    d2.reserve(LANES);
+                    let at = d2.len();
+                    _mm512_storeu_pd(d2.as_mut_ptr().add(at), _mm512_maskz_compress_pd(bits, acc));
+                    // SAFETY: LANES slots were reserved and the first `cnt` written.
+                    d2.set_len(at + cnt);
+                    if want_w {
+                        w.reserve(LANES);
+                        let at = w.len();
+                        _mm512_storeu_pd(w.as_mut_ptr().add(at), _mm512_maskz_compress_pd(bits, e));
+                        // SAFETY: as for `d2`.
+                        w.set_len(at + cnt);
+                    }
+                }
+            }
+        }
+    }
+
     fn build(&mut self, points: PointsView<'_>, lo: usize, hi: usize, cancel: Cancel<'_>) -> u32 {
         let dim = self.dim;
         let me = self.nodes.len();

@@ -251,11 +251,25 @@ fn pair_histogram(
     reach: f64,
     cancel: Cancel<'_>,
 ) -> Result<Vec<f64>, Error> {
-    pair_histogram_by(points, mult, cfg, radii, width, reach, cancel, true)
+    pair_histogram_by(points, mult, cfg, radii, width, reach, cancel, Path::Tree)
 }
 
-/// [`pair_histogram`]; `tree = false` forces the O(n²) scan in 4–8-D (the
-/// reference of the tests).
+/// How [`pair_histogram_by`] finds the pairs in 4–8-D.
+#[derive(Clone, Copy, PartialEq)]
+enum Path {
+    /// The k-d tree, pairs of distinct points binned in batches.
+    Tree,
+    /// The k-d tree, every pair binned as it is found (the reference of
+    /// the batches in the tests).
+    #[cfg_attr(not(test), allow(dead_code))]
+    TreePerPair,
+    /// The O(n²) scan.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Scan,
+}
+
+/// [`pair_histogram`] by the given [`Path`] (in 4–8-D; the scan and the
+/// per-pair tree are the references of the tests).
 #[allow(clippy::too_many_arguments)]
 fn pair_histogram_by(
     points: PointsView<'_>,
@@ -265,8 +279,9 @@ fn pair_histogram_by(
     width: f64,
     reach: f64,
     cancel: Cancel<'_>,
-    tree: bool,
+    path: Path,
 ) -> Result<Vec<f64>, Error> {
+    let per_pair = path == Path::TreePerPair;
     let (n, dim) = (points.n(), points.dim);
     let bins = radii.len();
     let sigma = cfg.sigma;
@@ -334,7 +349,7 @@ fn pair_histogram_by(
         let g = (1.0 / reach).floor() as usize;
         g >= 3
     };
-    if tree && !use_grid && (4..=KD_MAX_DIM).contains(&dim) && n >= 64 {
+    if path != Path::Scan && !use_grid && (4..=KD_MAX_DIM).contains(&dim) && n >= 64 {
         // Range search by the k-d tree: for each block of 8 points in tree
         // order (fixed ranges of blocks per task), the later points within
         // `reach`, in the tree's fixed order, so the sums do not depend on
@@ -357,20 +372,35 @@ fn pair_histogram_by(
             .map(|b| {
                 let mut hist = vec![0.0; bins];
                 let mut mom = vec![0.0; slots];
-                let mut add = |hist: &mut Vec<f64>, d: f64, w: f64, copies: f64| match &fine {
-                    Some(f) => f.add(&mut mom, d, copies / w, |d, v| {
-                        add_kernel(hist, d, norm * v)
-                    }),
-                    None => add_kernel(hist, d, norm / w * copies),
+                let add = |hist: &mut Vec<f64>, mom: &mut Vec<f64>, d: f64, w: f64, copies: f64| {
+                    match &fine {
+                        Some(f) => f.add(mom, d, copies / w, |d, v| add_kernel(hist, d, norm * v)),
+                        None => add_kernel(hist, d, norm / w * copies),
+                    }
                 };
+                // Squared distances (and cube edge products) of one block's pairs.
+                let (mut d2s, mut ws) = (Vec::new(), Vec::new());
                 for blk in &blocks[(b * per).min(blocks.len())..((b + 1) * per).min(blocks.len())] {
                     if cancel.is_set() {
                         break;
                     }
+                    if let (Some(f), None, false) = (&fine, &tree_mult, per_pair) {
+                        // Distinct points binned: the pairs in batches, the
+                        // same sums as pair by pair below.
+                        d2s.clear();
+                        ws.clear();
+                        let w = (!cfg.toroidal).then_some(&mut ws);
+                        tree.pair_d2_from(*blk, reach2, cfg.toroidal, &mut d2s, w);
+                        let w = (!cfg.toroidal).then_some(&ws[..]);
+                        f.add_batch(&mut mom, &d2s, w, &mut |d, v| {
+                            add_kernel(&mut hist, d, norm * v)
+                        });
+                        continue;
+                    }
                     for qa in blk.range() {
                         let c = m(tree.index(qa) as usize);
                         if c > 1.0 {
-                            add(&mut hist, 0.0, 1.0, c * (c - 1.0) / 2.0);
+                            add(&mut hist, &mut mom, 0.0, 1.0, c * (c - 1.0) / 2.0);
                         }
                     }
                     tree.for_each_pair_from(*blk, reach2, cfg.toroidal, &mut |qa, qb, d2| {
@@ -384,7 +414,7 @@ fn pair_histogram_by(
                             Some(t) => t[qa] * t[qb],
                             None => 1.0,
                         };
-                        add(&mut hist, d2.sqrt(), w, copies);
+                        add(&mut hist, &mut mom, d2.sqrt(), w, copies);
                     });
                 }
                 (hist, mom)
@@ -653,6 +683,115 @@ impl FineBins {
         }
     }
 
+    /// [`FineBins::add`] for the pairs at squared distances `d2` (distance
+    /// `√d2`), of weight `1 / w` (`w` given) or 1, in turn: the same
+    /// moments added in the same order, so the same sums. Where the CPU
+    /// has AVX-512 F, 8 pairs at a time: their bins, offsets and moments
+    /// in vectors, then one row of 8 moments added per pair.
+    fn add_batch(
+        &self,
+        mom: &mut [f64],
+        d2: &[f64],
+        w: Option<&[f64]>,
+        exact: &mut impl FnMut(f64, f64),
+    ) {
+        let mut done = 0;
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: AVX-512 F was detected at run time just above.
+            done = unsafe { self.add_batch_avx512(mom, d2, w, exact) };
+        }
+        for i in done..d2.len() {
+            let v = w.map_or(1.0, |w| 1.0 / w[i]);
+            self.add(mom, d2[i].sqrt(), v, &mut *exact);
+        }
+    }
+
+    /// The leading multiple of 8 pairs of [`FineBins::add_batch`]; returns
+    /// how many it took.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2")]
+    unsafe fn add_batch_avx512(
+        &self,
+        mom: &mut [f64],
+        d2: &[f64],
+        w: Option<&[f64]>,
+        exact: &mut impl FnMut(f64, f64),
+    ) -> usize {
+        use std::arch::x86_64::*;
+        let one = _mm512_set1_pd(1.0);
+        let r0 = _mm512_set1_pd(self.r0);
+        let inv_h = _mm512_set1_pd(self.inv_h);
+        let inv_sigma = _mm512_set1_pd(self.inv_sigma);
+        let top = _mm512_set1_pd((self.count - 1) as f64);
+        let tau = _mm512_set1_pd(TAU);
+        let margin = _mm512_set1_pd(self.margin);
+        let zero = _mm512_setzero_pd();
+        let whole = d2.len() / 8 * 8;
+        let (mut dl, mut vl) = ([0.0f64; 8], [0.0f64; 8]);
+        let mut rows = [0u32; 8];
+        for i in (0..whole).step_by(8) {
+            let d = _mm512_sqrt_pd(_mm512_loadu_pd(d2[i..].as_ptr()));
+            let v = match w {
+                Some(w) => _mm512_div_pd(one, _mm512_loadu_pd(w[i..].as_ptr())),
+                None => one,
+            };
+            let x = _mm512_sub_pd(d, r0);
+            // Below r0 no bin is in reach (nothing added).
+            let inside = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(x, zero);
+            // `((x / h) as usize).min(count − 1)`, clamped at 0 for the lanes outside.
+            let jf = _mm512_min_pd(_mm512_max_pd(_mm512_mul_pd(x, inv_h), zero), top);
+            let j = _mm512_cvttpd_epi32(jf);
+            let centre = _mm512_i32gather_pd::<8>(j, self.centre.as_ptr());
+            let tl = _mm512_i32gather_pd::<8>(j, self.tlo.as_ptr());
+            let th = _mm512_i32gather_pd::<8>(j, self.thi.as_ptr());
+            let t = _mm512_mul_pd(_mm512_sub_pd(d, centre), inv_sigma);
+            // Placed here: |t| ≤ τ and away from both window edges; the
+            // other lanes go through `add`, in turn.
+            let fast = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(inside, _mm512_abs_pd(t), tau)
+                & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(_mm512_abs_pd(_mm512_sub_pd(d, tl)), margin)
+                & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(_mm512_abs_pd(_mm512_sub_pd(d, th)), margin);
+            let up_lo = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(d, tl);
+            let up_hi = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(d, th);
+            let mut jl = [0i32; 8];
+            _mm256_storeu_si256(jl.as_mut_ptr().cast(), j);
+            for (p, r) in rows.iter_mut().enumerate() {
+                // Row j·SLOTS + slot, slot = [d > tlo] + 2·[d ≥ thi].
+                let slot = (up_lo >> p & 1) as u32 + 2 * (up_hi >> p & 1) as u32;
+                *r = jl[p] as u32 * SLOTS as u32 + slot;
+            }
+            // The powers as `add` forms them.
+            let t2 = _mm512_mul_pd(t, t);
+            let t4 = _mm512_mul_pd(t2, t2);
+            let t6 = _mm512_mul_pd(t4, t2);
+            let m = [
+                v,
+                _mm512_mul_pd(v, t),
+                _mm512_mul_pd(v, t2),
+                _mm512_mul_pd(v, _mm512_mul_pd(t2, t)),
+                _mm512_mul_pd(v, t4),
+                _mm512_mul_pd(v, _mm512_mul_pd(t4, t)),
+                _mm512_mul_pd(v, t6),
+                _mm512_mul_pd(v, _mm512_mul_pd(t6, t)),
+            ];
+            let r = transpose8(m);
+            if fast != 0xff {
+                _mm512_storeu_pd(dl.as_mut_ptr(), d);
+                _mm512_storeu_pd(vl.as_mut_ptr(), v);
+            }
+            for (p, rp) in r.iter().enumerate() {
+                if fast & (1 << p) != 0 {
+                    let at = rows[p] as usize * MOMENTS;
+                    let dst = mom[at..at + MOMENTS].as_mut_ptr();
+                    _mm512_storeu_pd(dst, _mm512_add_pd(_mm512_loadu_pd(dst), *rp));
+                } else {
+                    self.add(mom, dl[p], vl[p], &mut *exact);
+                }
+            }
+        }
+        whole
+    }
+
     /// Adds `norm ·` the kernel sums rebuilt from the moments to `hist`.
     fn expand(&self, mom: &[f64], radii: &[f64], norm: f64, hist: &mut [f64]) {
         let mut inv_fact = [1.0f64; MOMENTS];
@@ -688,6 +827,45 @@ impl FineBins {
     }
 }
 
+/// The 8×8 transpose of `m` (`out[p][k] = m[k][p]`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn transpose8(m: [std::arch::x86_64::__m512d; 8]) -> [std::arch::x86_64::__m512d; 8] {
+    use std::arch::x86_64::*;
+    // Pairs of rows interleaved, then 128-bit lanes gathered twice.
+    let t: [__m512d; 8] = std::array::from_fn(|i| {
+        let (a, b) = (m[i / 2 * 2], m[i / 2 * 2 + 1]);
+        if i % 2 == 0 {
+            _mm512_unpacklo_pd(a, b)
+        } else {
+            _mm512_unpackhi_pd(a, b)
+        }
+    });
+    // u[0..4]: rows 0–3 (from t0/t2 and t1/t3); u[4..8]: rows 4–7.
+    let u = [
+        _mm512_shuffle_f64x2::<0x88>(t[0], t[2]),
+        _mm512_shuffle_f64x2::<0xDD>(t[0], t[2]),
+        _mm512_shuffle_f64x2::<0x88>(t[1], t[3]),
+        _mm512_shuffle_f64x2::<0xDD>(t[1], t[3]),
+        _mm512_shuffle_f64x2::<0x88>(t[4], t[6]),
+        _mm512_shuffle_f64x2::<0xDD>(t[4], t[6]),
+        _mm512_shuffle_f64x2::<0x88>(t[5], t[7]),
+        _mm512_shuffle_f64x2::<0xDD>(t[5], t[7]),
+    ];
+    // u0: columns 0, 4; u1: 2, 6; u2: 1, 5; u3: 3, 7 (likewise u4..u7).
+    [
+        _mm512_shuffle_f64x2::<0x88>(u[0], u[4]),
+        _mm512_shuffle_f64x2::<0x88>(u[2], u[6]),
+        _mm512_shuffle_f64x2::<0x88>(u[1], u[5]),
+        _mm512_shuffle_f64x2::<0x88>(u[3], u[7]),
+        _mm512_shuffle_f64x2::<0xDD>(u[0], u[4]),
+        _mm512_shuffle_f64x2::<0xDD>(u[2], u[6]),
+        _mm512_shuffle_f64x2::<0xDD>(u[1], u[5]),
+        _mm512_shuffle_f64x2::<0xDD>(u[3], u[7]),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -708,6 +886,12 @@ mod tests {
 
     /// Tree and O(n²) histograms of one set, as the public entry builds them.
     fn both(data: &[f64], dim: usize, cfg: &PcfConfig) -> (Vec<f64>, Vec<f64>) {
+        let (t, _, s) = all(data, dim, cfg);
+        (t, s)
+    }
+
+    /// Batched tree, per-pair tree and O(n²) histograms of one set.
+    fn all(data: &[f64], dim: usize, cfg: &PcfConfig) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let s = PointsView {
             data,
             dim,
@@ -718,9 +902,9 @@ mod tests {
             .map(|b| cfg.r_min + (b as f64 + 0.5) * width)
             .collect();
         let reach = cfg.r_max + 5.0 * cfg.sigma;
-        let run = |tree: bool| match distinct_with(s, Cancel::NEVER).unwrap() {
+        let run = |path: Path| match distinct_with(s, Cancel::NEVER).unwrap() {
             None => {
-                pair_histogram_by(s, None, cfg, &radii, width, reach, Cancel::NEVER, tree).unwrap()
+                pair_histogram_by(s, None, cfg, &radii, width, reach, Cancel::NEVER, path).unwrap()
             }
             Some(d) => {
                 let u = PointsView {
@@ -736,12 +920,110 @@ mod tests {
                     width,
                     reach,
                     Cancel::NEVER,
-                    tree,
+                    path,
                 )
                 .unwrap()
             }
         };
-        (run(true), run(false))
+        (run(Path::Tree), run(Path::TreePerPair), run(Path::Scan))
+    }
+
+    /// The batched pairs (AVX-512 where the CPU has it) give the per-pair
+    /// path's sums bit for bit: the same pairs, values and order.
+    #[test]
+    fn batched_tree_is_bit_identical_to_per_pair() {
+        for dim in 4..=8 {
+            for toroidal in [true, false] {
+                let n = 1500 + 7 * dim;
+                let data = uniform(n, dim, 31 + dim as u64);
+                let spacing = (n as f64).powf(-1.0 / dim as f64);
+                for (r_min, r_max, bins, sigma) in [
+                    (0.0, 0.45, 40, 0.01),
+                    (0.0, (2.5 * spacing).min(0.45), 100, 0.05 * spacing),
+                    (0.1, 0.3, 40, 0.003),
+                ] {
+                    let cfg = PcfConfig {
+                        r_min,
+                        r_max,
+                        bins,
+                        sigma,
+                        toroidal,
+                    };
+                    let (batched, per_pair, _) = all(&data, dim, &cfg);
+                    assert!(batched.iter().any(|&v| v != 0.0));
+                    assert_eq!(
+                        batched, per_pair,
+                        "dim {dim} toroidal {toroidal} r_max {r_max}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// [`FineBins::add_batch`] against [`FineBins::add`] pair by pair, bit
+    /// for bit, on distances that hit the window edges, the fine-bin edges,
+    /// 0 and below r0, with and without weights, and batch lengths that
+    /// leave a remainder.
+    #[test]
+    fn add_batch_matches_add() {
+        let mut u = uniform(200_000, 1, 9).into_iter();
+        for (r_min, r_max, bins, sigma) in [
+            (0.0, 0.4, 100, 0.008),
+            (0.1, 0.3, 40, 0.003),
+            (0.02, 0.2, 300, 0.0007),
+        ] {
+            let cfg = PcfConfig {
+                r_min,
+                r_max,
+                bins,
+                sigma,
+                toroidal: true,
+            };
+            let width = (r_max - r_min) / bins as f64;
+            let radii: Vec<f64> = (0..bins)
+                .map(|b| r_min + (b as f64 + 0.5) * width)
+                .collect();
+            let f = FineBins::new(&cfg, &radii, width).expect("binned");
+            let reach = r_max + 5.0 * sigma;
+            let n = 8 * 2000 + 5;
+            let d: Vec<f64> = (0..n)
+                .map(|k| {
+                    let b = k / 10 % bins;
+                    let tiny = (u.next().unwrap() - 0.5) * 1e-13;
+                    match k % 10 {
+                        0 => radii[b] + 5.0 * sigma + tiny,
+                        1 => radii[b] - 5.0 * sigma + tiny,
+                        2 => f.tlo[k / 10 % f.count] + tiny,
+                        3 => f.thi[k / 10 % f.count].min(reach) + tiny,
+                        4 => 0.0,
+                        5 => f.centre[k / 10 % f.count] + 0.5 / f.inv_h + tiny,
+                        _ => u.next().unwrap() * reach,
+                    }
+                    .clamp(0.0, reach)
+                })
+                .collect();
+            let d2: Vec<f64> = d.iter().map(|&d| d * d).collect();
+            let w: Vec<f64> = (0..n).map(|_| 0.2 + 0.8 * u.next().unwrap()).collect();
+            for weighted in [false, true] {
+                let w = weighted.then_some(&w[..]);
+                let kernel = |hist: &mut Vec<f64>, d: f64, v: f64| {
+                    for (b, &r) in radii.iter().enumerate() {
+                        hist[b] += v * (-(r - d).powi(2)).exp();
+                    }
+                };
+                let (mut mom_a, mut hist_a) =
+                    (vec![0.0; f.count * SLOTS * MOMENTS], vec![0.0; bins]);
+                let (mut mom_b, mut hist_b) = (mom_a.clone(), hist_a.clone());
+                f.add_batch(&mut mom_a, &d2, w, &mut |d, v| kernel(&mut hist_a, d, v));
+                for (i, &x) in d2.iter().enumerate() {
+                    let v = w.map_or(1.0, |w| 1.0 / w[i]);
+                    f.add(&mut mom_b, x.sqrt(), v, |d, v| kernel(&mut hist_b, d, v));
+                }
+                assert!(mom_a.iter().any(|&v| v != 0.0));
+                assert_eq!(mom_a, mom_b, "sigma {sigma} weighted {weighted}");
+                assert_eq!(hist_a, hist_b, "sigma {sigma} weighted {weighted}");
+            }
+        }
     }
 
     #[test]
