@@ -374,6 +374,18 @@ pub(crate) struct KdTree {
     /// leaf's end hold 0 and are never read), so the distances from one
     /// point to a block vectorise.
     soa: Vec<f64>,
+    /// The node boxes again in `f32`, `dim` centres then `dim` half-widths
+    /// per node, rounded outwards (each `f32` box holds the `f64` one): the
+    /// cheap conservative pruning test of [`KdTree::pair_d2_from`].
+    boxes32: Vec<f32>,
+}
+
+/// The pairs of one block of [`KdTree::pair_d2_from`]: squared distances
+/// and, when asked for, cube edge products.
+#[derive(Default)]
+pub(crate) struct PairBuf {
+    pub d2: Vec<f64>,
+    pub w: Vec<f64>,
 }
 
 /// Points per block of a leaf (leaves hold at most 8 distinct points).
@@ -485,6 +497,7 @@ impl KdTree {
             nodes: Vec::new(),
             boxes: Vec::new(),
             soa: Vec::new(),
+            boxes32: Vec::new(),
         };
         t.build(points, 0, n, cancel);
         if cancel.is_set() {
@@ -510,6 +523,21 @@ impl KdTree {
                     }
                 }
                 blocks += 1;
+            }
+        }
+        for b in t.boxes.chunks_exact(2 * dim) {
+            let (lo, hi) = b.split_at(dim);
+            let c: Vec<f64> = lo.iter().zip(hi).map(|(&l, &h)| 0.5 * (l + h)).collect();
+            let c32: Vec<f32> = c.iter().map(|&c| c as f32).collect();
+            t.boxes32.extend_from_slice(&c32);
+            for k in 0..dim {
+                // Half-width plus the centre's rounding, rounded up.
+                let need = 0.5 * (hi[k] - lo[k]) + (c[k] - f64::from(c32[k])).abs();
+                let mut h = need as f32;
+                while f64::from(h) < need {
+                    h = h.next_up();
+                }
+                t.boxes32.push(h);
             }
         }
         t
@@ -712,31 +740,33 @@ impl KdTree {
         }
     }
 
-    /// The squared distances `d2` of the pairs of [`KdTree::for_each_pair_from`]
-    /// (the same pairs, values and order), appended to `d2`; with `w`, each
-    /// pair's cube edge product `Π_k (1 − |Δ_k|)` (the factors in axis
-    /// order, from 1) appended to `w`. Where the CPU has AVX-512 F, the
-    /// leaf distances are taken 8 at a time and the pairs within reach
-    /// compressed into the buffers, with no call per pair.
+    /// The pairs of [`KdTree::for_each_pair_from`] for each of `blocks`
+    /// (one or two, consecutive), block `i`'s appended to `out[i]`: the same
+    /// pairs, squared distances and order; with `want_w`, each pair's cube
+    /// edge product `Π_k (1 − |Δ_k|)` (the factors in axis order, from 1)
+    /// too. Where the CPU has AVX-512 F the two blocks descend the tree
+    /// together, pruned by an `f32` box test of all 16 points at once (with
+    /// a margin far above its rounding, so it keeps every node the exact
+    /// test keeps), and the leaf distances are taken 8 at a time as
+    /// [`KdTree::block_d2`] takes them, those within reach compressed into
+    /// the buffers: no call per pair.
     pub(crate) fn pair_d2_from(
         &self,
-        block: Block,
+        blocks: &[Block],
         reach2: f64,
         toroidal: bool,
-        d2: &mut Vec<f64>,
-        w: Option<&mut Vec<f64>>,
+        want_w: bool,
+        out: &mut [PairBuf; 2],
     ) {
+        debug_assert!((1..=2).contains(&blocks.len()));
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            let mut none = Vec::new();
-            let (wv, want) = match w {
-                Some(w) => (w, true),
-                None => (&mut none, false),
-            };
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("fma")
+        {
             macro_rules! go {
                 ($d:literal, $t:literal) => {
-                    // SAFETY: AVX-512 F was detected at run time just above.
-                    unsafe { self.pair_d2_avx512::<$d, $t>(block, reach2, d2, wv, want) }
+                    // SAFETY: AVX-512 F and FMA were detected at run time just above.
+                    unsafe { self.pair_d2_avx512::<$d, $t>(blocks, reach2, want_w, out) }
                 };
             }
             match (self.dim, toroidal) {
@@ -754,69 +784,90 @@ impl KdTree {
             }
             return;
         }
-        match w {
-            Some(w) => self.for_each_pair_from(block, reach2, toroidal, &mut |qa, qb, v| {
+        for (blk, o) in blocks.iter().zip(out.iter_mut()) {
+            let PairBuf { d2, w } = o;
+            self.for_each_pair_from(*blk, reach2, toroidal, &mut |qa, qb, v| {
                 d2.push(v);
-                let mut e = 1.0;
-                for (&a, &b) in self.coords(qa).iter().zip(self.coords(qb)) {
-                    e *= 1.0 - delta(a, b, false);
+                if want_w {
+                    let mut e = 1.0;
+                    for (&a, &b) in self.coords(qa).iter().zip(self.coords(qb)) {
+                        e *= 1.0 - delta(a, b, false);
+                    }
+                    w.push(e);
                 }
-                w.push(e);
-            }),
-            None => self.for_each_pair_from(block, reach2, toroidal, &mut |_, _, v| d2.push(v)),
+            });
         }
     }
 
-    /// [`KdTree::pair_d2_from`] in AVX-512 F: the walk of
-    /// [`KdTree::pairs_from`] (the same pruning, in the same order) with
-    /// the leaf distances as [`KdTree::block_d2`] computes them, lane by
-    /// lane (no FMA: identical values). `want_w`: also the edge products
-    /// (cube only).
+    /// [`KdTree::pair_d2_from`] in AVX-512 F. A pair is kept exactly when
+    /// its `f64` squared distance is within `reach2` (the test of
+    /// [`KdTree::pairs_from`]); a node is skipped only when no point of it
+    /// can be (the `f32` bound exceeds reach by far more than its
+    /// rounding), and the leaves come in the same depth-first order, so
+    /// each block gets the pairs of its own walk, in order.
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,fma")]
     unsafe fn pair_d2_avx512<const D: usize, const T: bool>(
         &self,
-        block: Block,
+        blocks: &[Block],
         reach2: f64,
-        d2: &mut Vec<f64>,
-        w: &mut Vec<f64>,
         want_w: bool,
+        out: &mut [PairBuf; 2],
     ) {
         use std::arch::x86_64::*;
         let want_w = want_w && !T;
-        let limit = _mm512_set1_pd(reach2 * (1.0 + 1e-9));
+        // The f32 bound is within ~1e-6 of the exact one (coordinates in
+        // [0, 1], a few roundings of 2^-24 per axis): this limit keeps
+        // every node within reach.
+        let lim32 = {
+            let r = reach2.sqrt() * (1.0 + 1e-5) + 1e-5;
+            let mut l = (r * r) as f32;
+            while f64::from(l) < r * r {
+                l = l.next_up();
+            }
+            _mm512_set1_ps(l)
+        };
         let reach = _mm512_set1_pd(reach2);
         let (one, zero) = (_mm512_set1_pd(1.0), _mm512_setzero_pd());
-        let (q0, len) = (block.q0 as usize, block.len as usize);
-        let lanes = ((1u32 << len) - 1) as __mmask8;
-        let qs = &self.soa[block.blk as usize * D * LANES..(block.blk as usize + 1) * D * LANES];
-        let mut xq = [zero; D];
-        for (k, x) in xq.iter_mut().enumerate() {
-            *x = _mm512_loadu_pd(qs[k * LANES..].as_ptr());
+        let (one32, zero32) = (_mm512_set1_ps(1.0), _mm512_setzero_ps());
+        // The group's points in f32, 16 lanes per axis (block i in lanes 8i..8i+8).
+        let mut lanes = 0u16;
+        let mut xs = [[0.0f32; 16]; D];
+        for (i, blk) in blocks.iter().enumerate() {
+            lanes |= (((1u32 << blk.len) - 1) << (8 * i)) as u16;
+            let s = &self.soa[blk.blk as usize * D * LANES..(blk.blk as usize + 1) * D * LANES];
+            for (k, x) in xs.iter_mut().enumerate() {
+                for l in 0..LANES {
+                    x[8 * i + l] = s[k * LANES + l] as f32;
+                }
+            }
         }
+        let mut xq = [zero32; D];
+        for (v, x) in xq.iter_mut().zip(&xs) {
+            *v = _mm512_loadu_ps(x.as_ptr());
+        }
+        let q0 = blocks[0].q0 as usize;
         let mut stack: Vec<u32> = Vec::with_capacity(64);
         stack.push(0);
         while let Some(c) = stack.pop() {
             let node = &self.nodes[c as usize];
-            // Every point of the node comes before the block: no pair qa < qb.
+            // Every point of the node comes before the group: no pair qa < qb.
             if node.hi as usize <= q0 {
                 continue;
             }
-            // `group_box_d2`, 8 lanes at once.
-            let b = &self.boxes[2 * D * c as usize..2 * D * (c as usize + 1)];
-            let mut acc = zero;
+            // Per axis the gap from the box: |x − c| (round the circle when
+            // T) less the half-width, at least 0.
+            let b = &self.boxes32[2 * D * c as usize..2 * D * (c as usize + 1)];
+            let mut acc = zero32;
             for k in 0..D {
-                let a = _mm512_sub_pd(_mm512_set1_pd(b[k]), xq[k]);
-                let e = _mm512_sub_pd(xq[k], _mm512_set1_pd(b[D + k]));
-                let mut g = _mm512_max_pd(a, e);
+                let mut u = _mm512_abs_ps(_mm512_sub_ps(xq[k], _mm512_set1_ps(b[k])));
                 if T {
-                    let o = _mm512_add_pd(one, _mm512_min_pd(a, e));
-                    g = _mm512_min_pd(o, g);
+                    u = _mm512_min_ps(u, _mm512_sub_ps(one32, u));
                 }
-                g = _mm512_max_pd(g, zero);
-                acc = _mm512_add_pd(acc, _mm512_mul_pd(g, g));
+                let g = _mm512_max_ps(_mm512_sub_ps(u, _mm512_set1_ps(b[D + k])), zero32);
+                acc = _mm512_fmadd_ps(g, g, acc);
             }
-            let mut near = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(lanes, acc, limit);
+            let near = _mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(lanes, acc, lim32);
             if near == 0 {
                 continue;
             }
@@ -826,56 +877,67 @@ impl KdTree {
                 continue;
             }
             let (lo, hi) = (node.lo as usize, node.hi as usize);
-            while near != 0 {
-                let l = near.trailing_zeros() as usize;
-                near &= near - 1;
-                let qa = q0 + l;
-                let p = &self.pts[qa * D..(qa + 1) * D];
-                let mut pv = [zero; D];
-                for (v, &x) in pv.iter_mut().zip(p) {
-                    *v = _mm512_set1_pd(x);
-                }
-                for (bi, qb0) in (lo..hi).step_by(LANES).enumerate() {
-                    if qb0 + LANES <= qa + 1 {
-                        continue;
+            for (i, blk) in blocks.iter().enumerate() {
+                let mut near = (near >> (8 * i)) as u8;
+                let PairBuf { d2, w } = &mut out[i];
+                while near != 0 {
+                    let l = near.trailing_zeros() as usize;
+                    near &= near - 1;
+                    let qa = blk.q0 as usize + l;
+                    let p = &self.pts[qa * D..(qa + 1) * D];
+                    let mut pv = [zero; D];
+                    for (v, &x) in pv.iter_mut().zip(p) {
+                        *v = _mm512_set1_pd(x);
                     }
-                    let blk = node.blk as usize + bi;
-                    let s = &self.soa[blk * D * LANES..(blk + 1) * D * LANES];
-                    let mut acc = zero;
-                    let mut e = one;
-                    for k in 0..D {
-                        let y = _mm512_loadu_pd(s[k * LANES..].as_ptr());
-                        let mut d = _mm512_abs_pd(_mm512_sub_pd(y, pv[k]));
-                        if T {
-                            let o = _mm512_sub_pd(one, d);
-                            d = _mm512_min_pd(o, d);
+                    for (bi, qb0) in (lo..hi).step_by(LANES).enumerate() {
+                        if qb0 + LANES <= qa + 1 {
+                            continue;
                         }
-                        acc = _mm512_add_pd(acc, _mm512_mul_pd(d, d));
+                        let lb = node.blk as usize + bi;
+                        let s = &self.soa[lb * D * LANES..(lb + 1) * D * LANES];
+                        let mut acc = zero;
+                        let mut e = one;
+                        for k in 0..D {
+                            let y = _mm512_loadu_pd(s[k * LANES..].as_ptr());
+                            let mut d = _mm512_abs_pd(_mm512_sub_pd(y, pv[k]));
+                            if T {
+                                let o = _mm512_sub_pd(one, d);
+                                d = _mm512_min_pd(o, d);
+                            }
+                            // No FMA: the values of `block_d2` and `dist2`.
+                            acc = _mm512_add_pd(acc, _mm512_mul_pd(d, d));
+                            if want_w {
+                                e = _mm512_mul_pd(e, _mm512_sub_pd(one, d));
+                            }
+                        }
+                        // Lanes within reach, past the block's end or not after qa cleared.
+                        let mut bits = ((1u32 << (hi - qb0).min(LANES)) - 1) as u8;
+                        if qb0 <= qa {
+                            bits &= !(((2u32 << (qa - qb0)) - 1) as u8);
+                        }
+                        let bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(bits, acc, reach);
+                        if bits == 0 {
+                            continue;
+                        }
+                        let cnt = bits.count_ones() as usize;
+                        d2.reserve(LANES);
+                        let at = d2.len();
+                        _mm512_storeu_pd(
+                            d2.as_mut_ptr().add(at),
+                            _mm512_maskz_compress_pd(bits, acc),
+                        );
+                        // SAFETY: LANES slots were reserved and the first `cnt` written.
+                        d2.set_len(at + cnt);
                         if want_w {
-                            e = _mm512_mul_pd(e, _mm512_sub_pd(one, d));
+                            w.reserve(LANES);
+                            let at = w.len();
+                            _mm512_storeu_pd(
+                                w.as_mut_ptr().add(at),
+                                _mm512_maskz_compress_pd(bits, e),
+                            );
+                            // SAFETY: as for `d2`.
+                            w.set_len(at + cnt);
                         }
-                    }
-                    // Lanes within reach, past the block's end or not after qa cleared.
-                    let mut bits = ((1u32 << (hi - qb0).min(LANES)) - 1) as u8;
-                    if qb0 <= qa {
-                        bits &= !(((2u32 << (qa - qb0)) - 1) as u8);
-                    }
-                    let bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(bits, acc, reach);
-                    if bits == 0 {
-                        continue;
-                    }
-                    let cnt = bits.count_ones() as usize;
-                    d2.reserve(LANES);
-                    let at = d2.len();
-                    _mm512_storeu_pd(d2.as_mut_ptr().add(at), _mm512_maskz_compress_pd(bits, acc));
-                    // SAFETY: LANES slots were reserved and the first `cnt` written.
-                    d2.set_len(at + cnt);
-                    if want_w {
-                        w.reserve(LANES);
-                        let at = w.len();
-                        _mm512_storeu_pd(w.as_mut_ptr().add(at), _mm512_maskz_compress_pd(bits, e));
-                        // SAFETY: as for `d2`.
-                        w.set_len(at + cnt);
                     }
                 }
             }
@@ -1071,4 +1133,67 @@ pub fn packing_radius(n: usize, dim: usize) -> Result<f64, Error> {
     let unit_ball =
         std::f64::consts::PI.powf(dim as f64 / 2.0) / libm::tgamma(dim as f64 / 2.0 + 1.0);
     Ok((PACKING_DENSITY[dim - 1] / (n as f64 * unit_ball)).powf(1.0 / dim as f64))
+}
+
+#[cfg(test)]
+mod count_tests {
+    use super::*;
+    use crate::points::Domain;
+    #[test]
+    #[ignore]
+    fn count_walk() {
+        let (n, dim) = (100_000usize, 6usize);
+        let mut s = 1u64;
+        let data: Vec<f64> = (0..n * dim)
+            .map(|_| {
+                s = mix64(s.wrapping_add(0x9E37_79B9_7F4A_7C15));
+                (s >> 11) as f64 / (1u64 << 53) as f64
+            })
+            .collect();
+        let p = PointsView {
+            data: &data,
+            dim,
+            domain: Domain::UnitCube,
+        };
+        let t = KdTree::new(p);
+        let sp = (n as f64).powf(-1.0 / dim as f64);
+        let reach = 2.5 * sp + 0.25 * sp;
+        for tor in [true, false] {
+            let (mut visits, mut inner, mut leafb, mut lanes, mut pairs) =
+                (0u64, 0u64, 0u64, 0u64, 0u64);
+            for blk in t.blocks() {
+                let mut stack = vec![0u32];
+                while let Some(c) = stack.pop() {
+                    let node = &t.nodes[c as usize];
+                    if node.hi <= blk.q0 {
+                        continue;
+                    }
+                    visits += 1;
+                    let bd = if tor {
+                        t.group_box_d2::<6, true>(c as usize, blk.blk as usize)
+                    } else {
+                        t.group_box_d2::<6, false>(c as usize, blk.blk as usize)
+                    };
+                    let near = bd
+                        .iter()
+                        .take(blk.len as usize)
+                        .filter(|&&v| v <= reach * reach)
+                        .count();
+                    if near == 0 {
+                        continue;
+                    }
+                    if node.left != 0 {
+                        inner += 1;
+                        stack.push(node.right);
+                        stack.push(node.left);
+                        continue;
+                    }
+                    leafb += 1;
+                    lanes += near as u64;
+                }
+                t.for_each_pair_from(blk, reach * reach, tor, &mut |_, _, _| pairs += 1);
+            }
+            eprintln!("tor {tor} nodes {} visits {visits} inner-pass {inner} leaf-visits {leafb} lane-leaf {lanes} pairs {pairs} cand/pair {:.1}", t.nodes.len(), lanes as f64 * 8.0 / pairs as f64);
+        }
+    }
 }

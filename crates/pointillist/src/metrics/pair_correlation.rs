@@ -26,7 +26,7 @@
 //! is bit-identical for any number of threads.
 
 use super::integration::gauss_legendre;
-use super::neighbors::{delta, distinct_with, CellGrid, KdTree, KD_MAX_DIM};
+use super::neighbors::{delta, distinct_with, CellGrid, KdTree, PairBuf, KD_MAX_DIM};
 use crate::cancel::Cancel;
 use crate::error::Error;
 use crate::points::PointsView;
@@ -378,24 +378,34 @@ fn pair_histogram_by(
                         None => add_kernel(hist, d, norm / w * copies),
                     }
                 };
-                // Squared distances (and cube edge products) of one block's pairs.
-                let (mut d2s, mut ws) = (Vec::new(), Vec::new());
-                for blk in &blocks[(b * per).min(blocks.len())..((b + 1) * per).min(blocks.len())] {
+                let mine = &blocks[(b * per).min(blocks.len())..((b + 1) * per).min(blocks.len())];
+                if let (Some(f), None, false) = (&fine, &tree_mult, per_pair) {
+                    // Distinct points binned: the pairs of two blocks at a
+                    // time found, then binned in batches, block by block in
+                    // order: the same sums as pair by pair below.
+                    let mut bufs: [PairBuf; 2] = Default::default();
+                    let want_w = !cfg.toroidal;
+                    for two in mine.chunks(2) {
+                        if cancel.is_set() {
+                            break;
+                        }
+                        for o in &mut bufs {
+                            o.d2.clear();
+                            o.w.clear();
+                        }
+                        tree.pair_d2_from(two, reach2, cfg.toroidal, want_w, &mut bufs);
+                        for o in &bufs[..two.len()] {
+                            let w = want_w.then_some(&o.w[..]);
+                            f.add_batch(&mut mom, &o.d2, w, &mut |d, v| {
+                                add_kernel(&mut hist, d, norm * v)
+                            });
+                        }
+                    }
+                    return (hist, mom);
+                }
+                for blk in mine {
                     if cancel.is_set() {
                         break;
-                    }
-                    if let (Some(f), None, false) = (&fine, &tree_mult, per_pair) {
-                        // Distinct points binned: the pairs in batches, the
-                        // same sums as pair by pair below.
-                        d2s.clear();
-                        ws.clear();
-                        let w = (!cfg.toroidal).then_some(&mut ws);
-                        tree.pair_d2_from(*blk, reach2, cfg.toroidal, &mut d2s, w);
-                        let w = (!cfg.toroidal).then_some(&ws[..]);
-                        f.add_batch(&mut mom, &d2s, w, &mut |d, v| {
-                            add_kernel(&mut hist, d, norm * v)
-                        });
-                        continue;
                     }
                     for qa in blk.range() {
                         let c = m(tree.index(qa) as usize);
