@@ -378,6 +378,9 @@ pub(crate) struct KdTree {
     /// per node, rounded outwards (each `f32` box holds the `f64` one): the
     /// cheap conservative pruning test of [`KdTree::pair_d2_from`].
     boxes32: Vec<f32>,
+    /// The leaves' blocks again in `f32`, each axis's 8 lanes twice (16
+    /// lanes), for the prefilter of [`KdTree::pair_d2_from`].
+    soa32: Vec<f32>,
 }
 
 /// The pairs of one block of [`KdTree::pair_d2_from`]: squared distances
@@ -498,6 +501,7 @@ impl KdTree {
             boxes: Vec::new(),
             soa: Vec::new(),
             boxes32: Vec::new(),
+            soa32: Vec::new(),
         };
         t.build(points, 0, n, cancel);
         if cancel.is_set() {
@@ -524,6 +528,11 @@ impl KdTree {
                 }
                 blocks += 1;
             }
+        }
+        for row in t.soa.chunks_exact(LANES) {
+            let r32: Vec<f32> = row.iter().map(|&x| x as f32).collect();
+            t.soa32.extend_from_slice(&r32);
+            t.soa32.extend_from_slice(&r32);
         }
         for b in t.boxes.chunks_exact(2 * dim) {
             let (lo, hi) = b.split_at(dim);
@@ -806,7 +815,7 @@ impl KdTree {
     /// rounding), and the leaves come in the same depth-first order, so
     /// each block gets the pairs of its own walk, in order.
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,fma")]
+    #[target_feature(enable = "avx512f,fma,popcnt,bmi1")]
     unsafe fn pair_d2_avx512<const D: usize, const T: bool>(
         &self,
         blocks: &[Block],
@@ -877,6 +886,42 @@ impl KdTree {
                 continue;
             }
             let (lo, hi) = (node.lo as usize, node.hi as usize);
+            // (Cube) a leaf of one block: its distances from the near
+            // points in f32 first, two points at a time (16 lanes), with the
+            // same conservative limit; a point none of whose lanes passes
+            // has no pair in the leaf and skips the exact test. (On the
+            // torus the f32 wrap costs about what it saves: measured.)
+            let prefilter = !T && hi - lo <= LANES;
+            let mut pre = [0xffu8; 16];
+            if prefilter {
+                let s32 = &self.soa32[node.blk as usize * D * 16..(node.blk as usize + 1) * D * 16];
+                let mut rest = near;
+                while rest != 0 {
+                    let a = rest.trailing_zeros() as usize;
+                    rest &= rest - 1;
+                    let b = if rest != 0 {
+                        let b = rest.trailing_zeros() as usize;
+                        rest &= rest - 1;
+                        b
+                    } else {
+                        a
+                    };
+                    let mut acc = zero32;
+                    for k in 0..D {
+                        let x = _mm512_mask_blend_ps(
+                            0xff00,
+                            _mm512_set1_ps(xs[k][a]),
+                            _mm512_set1_ps(xs[k][b]),
+                        );
+                        let y = _mm512_loadu_ps(s32[k * 16..].as_ptr());
+                        let u = _mm512_sub_ps(y, x);
+                        acc = _mm512_fmadd_ps(u, u, acc);
+                    }
+                    let m = _mm512_cmp_ps_mask::<_CMP_LE_OQ>(acc, lim32);
+                    pre[a] = m as u8;
+                    pre[b] = (m >> 8) as u8;
+                }
+            }
             for (i, blk) in blocks.iter().enumerate() {
                 let mut near = (near >> (8 * i)) as u8;
                 let PairBuf { d2, w } = &mut out[i];
@@ -884,6 +929,21 @@ impl KdTree {
                     let l = near.trailing_zeros() as usize;
                     near &= near - 1;
                     let qa = blk.q0 as usize + l;
+                    // (Prefiltered) no lane within reach, or none after qa.
+                    let after = if !prefilter {
+                        0xff
+                    } else if lo <= qa {
+                        if qa + 1 >= lo + LANES {
+                            0
+                        } else {
+                            !(((2u32 << (qa - lo)) - 1) as u8)
+                        }
+                    } else {
+                        0xff
+                    };
+                    if prefilter && pre[8 * i + l] & after == 0 {
+                        continue;
+                    }
                     let p = &self.pts[qa * D..(qa + 1) * D];
                     let mut pv = [zero; D];
                     for (v, &x) in pv.iter_mut().zip(p) {
@@ -1133,67 +1193,4 @@ pub fn packing_radius(n: usize, dim: usize) -> Result<f64, Error> {
     let unit_ball =
         std::f64::consts::PI.powf(dim as f64 / 2.0) / libm::tgamma(dim as f64 / 2.0 + 1.0);
     Ok((PACKING_DENSITY[dim - 1] / (n as f64 * unit_ball)).powf(1.0 / dim as f64))
-}
-
-#[cfg(test)]
-mod count_tests {
-    use super::*;
-    use crate::points::Domain;
-    #[test]
-    #[ignore]
-    fn count_walk() {
-        let (n, dim) = (100_000usize, 6usize);
-        let mut s = 1u64;
-        let data: Vec<f64> = (0..n * dim)
-            .map(|_| {
-                s = mix64(s.wrapping_add(0x9E37_79B9_7F4A_7C15));
-                (s >> 11) as f64 / (1u64 << 53) as f64
-            })
-            .collect();
-        let p = PointsView {
-            data: &data,
-            dim,
-            domain: Domain::UnitCube,
-        };
-        let t = KdTree::new(p);
-        let sp = (n as f64).powf(-1.0 / dim as f64);
-        let reach = 2.5 * sp + 0.25 * sp;
-        for tor in [true, false] {
-            let (mut visits, mut inner, mut leafb, mut lanes, mut pairs) =
-                (0u64, 0u64, 0u64, 0u64, 0u64);
-            for blk in t.blocks() {
-                let mut stack = vec![0u32];
-                while let Some(c) = stack.pop() {
-                    let node = &t.nodes[c as usize];
-                    if node.hi <= blk.q0 {
-                        continue;
-                    }
-                    visits += 1;
-                    let bd = if tor {
-                        t.group_box_d2::<6, true>(c as usize, blk.blk as usize)
-                    } else {
-                        t.group_box_d2::<6, false>(c as usize, blk.blk as usize)
-                    };
-                    let near = bd
-                        .iter()
-                        .take(blk.len as usize)
-                        .filter(|&&v| v <= reach * reach)
-                        .count();
-                    if near == 0 {
-                        continue;
-                    }
-                    if node.left != 0 {
-                        inner += 1;
-                        stack.push(node.right);
-                        stack.push(node.left);
-                        continue;
-                    }
-                    leafb += 1;
-                    lanes += near as u64;
-                }
-                t.for_each_pair_from(blk, reach * reach, tor, &mut |_, _, _| pairs += 1);
-            }
-            eprintln!("tor {tor} nodes {} visits {visits} inner-pass {inner} leaf-visits {leafb} lane-leaf {lanes} pairs {pairs} cand/pair {:.1}", t.nodes.len(), lanes as f64 * 8.0 / pairs as f64);
-        }
-    }
 }
