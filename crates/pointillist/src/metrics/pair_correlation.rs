@@ -13,7 +13,9 @@
 //!
 //! Pairs come from a cell grid of side ≥ `r_max + 5σ` (d ≤ 3), a range
 //! search of the neighbours k-d tree (4–8-D, n ≥ 64; blocks of 8 points
-//! descend the tree together) or an O(n²) scan. On the grid and the scan,
+//! descend the tree together, two at a time with AVX-512, where the pairs
+//! of distinct points are collected and binned in batches: the same pairs
+//! and sums as one by one) or an O(n²) scan. On the grid and the scan,
 //! each pair's window is evaluated exactly with one exponential pair and a
 //! multiplicative recurrence: O(n · neighbours · bins in the window). On the
 //! tree, where the window spans at least 4 bins, each pair is binned once
