@@ -374,6 +374,21 @@ pub(crate) struct KdTree {
     /// leaf's end hold 0 and are never read), so the distances from one
     /// point to a block vectorise.
     soa: Vec<f64>,
+    /// The node boxes again in `f32`, `dim` centres then `dim` half-widths
+    /// per node, rounded outwards (each `f32` box holds the `f64` one): the
+    /// cheap conservative pruning test of [`KdTree::pair_d2_from`].
+    boxes32: Vec<f32>,
+    /// The leaves' blocks again in `f32`, each axis's 8 lanes twice (16
+    /// lanes), for the prefilter of [`KdTree::pair_d2_from`].
+    soa32: Vec<f32>,
+}
+
+/// The pairs of one block of [`KdTree::pair_d2_from`]: squared distances
+/// and, when asked for, cube edge products.
+#[derive(Default)]
+pub(crate) struct PairBuf {
+    pub d2: Vec<f64>,
+    pub w: Vec<f64>,
 }
 
 /// Points per block of a leaf (leaves hold at most 8 distinct points).
@@ -485,6 +500,8 @@ impl KdTree {
             nodes: Vec::new(),
             boxes: Vec::new(),
             soa: Vec::new(),
+            boxes32: Vec::new(),
+            soa32: Vec::new(),
         };
         t.build(points, 0, n, cancel);
         if cancel.is_set() {
@@ -510,6 +527,26 @@ impl KdTree {
                     }
                 }
                 blocks += 1;
+            }
+        }
+        for row in t.soa.chunks_exact(LANES) {
+            let r32: Vec<f32> = row.iter().map(|&x| x as f32).collect();
+            t.soa32.extend_from_slice(&r32);
+            t.soa32.extend_from_slice(&r32);
+        }
+        for b in t.boxes.chunks_exact(2 * dim) {
+            let (lo, hi) = b.split_at(dim);
+            let c: Vec<f64> = lo.iter().zip(hi).map(|(&l, &h)| 0.5 * (l + h)).collect();
+            let c32: Vec<f32> = c.iter().map(|&c| c as f32).collect();
+            t.boxes32.extend_from_slice(&c32);
+            for k in 0..dim {
+                // Half-width plus the centre's rounding, rounded up.
+                let need = 0.5 * (hi[k] - lo[k]) + (c[k] - f64::from(c32[k])).abs();
+                let mut h = need as f32;
+                while f64::from(h) < need {
+                    h = h.next_up();
+                }
+                t.boxes32.push(h);
             }
         }
         t
@@ -706,6 +743,261 @@ impl KdTree {
                         let m = bits.trailing_zeros() as usize;
                         f(qa, qb0 + m, d2[m]);
                         bits &= bits - 1;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The pairs of [`KdTree::for_each_pair_from`] for each of `blocks`
+    /// (one or two, consecutive), block `i`'s appended to `out[i]`: the same
+    /// pairs, squared distances and order; with `want_w`, each pair's cube
+    /// edge product `Π_k (1 − |Δ_k|)` (the factors in axis order, from 1)
+    /// too. Where the CPU has AVX-512 F the two blocks descend the tree
+    /// together, pruned by an `f32` box test of all 16 points at once (with
+    /// a margin far above its rounding, so it keeps every node the exact
+    /// test keeps), and the leaf distances are taken 8 at a time as
+    /// [`KdTree::block_d2`] takes them, those within reach compressed into
+    /// the buffers: no call per pair.
+    pub(crate) fn pair_d2_from(
+        &self,
+        blocks: &[Block],
+        reach2: f64,
+        toroidal: bool,
+        want_w: bool,
+        out: &mut [PairBuf; 2],
+    ) {
+        debug_assert!((1..=2).contains(&blocks.len()));
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("fma")
+        {
+            macro_rules! go {
+                ($d:literal, $t:literal) => {
+                    // SAFETY: AVX-512 F and FMA were detected at run time just above.
+                    unsafe { self.pair_d2_avx512::<$d, $t>(blocks, reach2, want_w, out) }
+                };
+            }
+            match (self.dim, toroidal) {
+                (4, false) => go!(4, false),
+                (5, false) => go!(5, false),
+                (6, false) => go!(6, false),
+                (7, false) => go!(7, false),
+                (8, false) => go!(8, false),
+                (4, true) => go!(4, true),
+                (5, true) => go!(5, true),
+                (6, true) => go!(6, true),
+                (7, true) => go!(7, true),
+                (8, true) => go!(8, true),
+                _ => unreachable!("the k-d tree serves 4..=8 dimensions"),
+            }
+            return;
+        }
+        for (blk, o) in blocks.iter().zip(out.iter_mut()) {
+            let PairBuf { d2, w } = o;
+            self.for_each_pair_from(*blk, reach2, toroidal, &mut |qa, qb, v| {
+                d2.push(v);
+                if want_w {
+                    let mut e = 1.0;
+                    for (&a, &b) in self.coords(qa).iter().zip(self.coords(qb)) {
+                        e *= 1.0 - delta(a, b, false);
+                    }
+                    w.push(e);
+                }
+            });
+        }
+    }
+
+    /// [`KdTree::pair_d2_from`] in AVX-512 F. A pair is kept exactly when
+    /// its `f64` squared distance is within `reach2` (the test of
+    /// [`KdTree::pairs_from`]); a node is skipped only when no point of it
+    /// can be (the `f32` bound exceeds reach by far more than its
+    /// rounding), and the leaves come in the same depth-first order, so
+    /// each block gets the pairs of its own walk, in order.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,fma,popcnt,bmi1")]
+    unsafe fn pair_d2_avx512<const D: usize, const T: bool>(
+        &self,
+        blocks: &[Block],
+        reach2: f64,
+        want_w: bool,
+        out: &mut [PairBuf; 2],
+    ) {
+        use std::arch::x86_64::*;
+        let want_w = want_w && !T;
+        // The f32 bound is within ~1e-6 of the exact one (coordinates in
+        // [0, 1], a few roundings of 2^-24 per axis): this limit keeps
+        // every node within reach.
+        let lim32 = {
+            let r = reach2.sqrt() * (1.0 + 1e-5) + 1e-5;
+            let mut l = (r * r) as f32;
+            while f64::from(l) < r * r {
+                l = l.next_up();
+            }
+            _mm512_set1_ps(l)
+        };
+        let reach = _mm512_set1_pd(reach2);
+        let (one, zero) = (_mm512_set1_pd(1.0), _mm512_setzero_pd());
+        let (one32, zero32) = (_mm512_set1_ps(1.0), _mm512_setzero_ps());
+        // The group's points in f32, 16 lanes per axis (block i in lanes 8i..8i+8).
+        let mut lanes = 0u16;
+        let mut xs = [[0.0f32; 16]; D];
+        for (i, blk) in blocks.iter().enumerate() {
+            lanes |= (((1u32 << blk.len) - 1) << (8 * i)) as u16;
+            let s = &self.soa[blk.blk as usize * D * LANES..(blk.blk as usize + 1) * D * LANES];
+            for (k, x) in xs.iter_mut().enumerate() {
+                for l in 0..LANES {
+                    x[8 * i + l] = s[k * LANES + l] as f32;
+                }
+            }
+        }
+        let mut xq = [zero32; D];
+        for (v, x) in xq.iter_mut().zip(&xs) {
+            *v = _mm512_loadu_ps(x.as_ptr());
+        }
+        let q0 = blocks[0].q0 as usize;
+        let mut stack: Vec<u32> = Vec::with_capacity(64);
+        stack.push(0);
+        while let Some(c) = stack.pop() {
+            let node = &self.nodes[c as usize];
+            // Every point of the node comes before the group: no pair qa < qb.
+            if node.hi as usize <= q0 {
+                continue;
+            }
+            // Per axis the gap from the box: |x − c| (round the circle when
+            // T) less the half-width, at least 0.
+            let b = &self.boxes32[2 * D * c as usize..2 * D * (c as usize + 1)];
+            let mut acc = zero32;
+            for k in 0..D {
+                let mut u = _mm512_abs_ps(_mm512_sub_ps(xq[k], _mm512_set1_ps(b[k])));
+                if T {
+                    u = _mm512_min_ps(u, _mm512_sub_ps(one32, u));
+                }
+                let g = _mm512_max_ps(_mm512_sub_ps(u, _mm512_set1_ps(b[D + k])), zero32);
+                acc = _mm512_fmadd_ps(g, g, acc);
+            }
+            let near = _mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(lanes, acc, lim32);
+            if near == 0 {
+                continue;
+            }
+            if node.left != 0 {
+                stack.push(node.right);
+                stack.push(node.left);
+                continue;
+            }
+            let (lo, hi) = (node.lo as usize, node.hi as usize);
+            // (Cube) a leaf of one block: its distances from the near
+            // points in f32 first, two points at a time (16 lanes), with the
+            // same conservative limit; a point none of whose lanes passes
+            // has no pair in the leaf and skips the exact test. (On the
+            // torus the f32 wrap costs about what it saves: measured.)
+            let prefilter = !T && hi - lo <= LANES;
+            let mut pre = [0xffu8; 16];
+            if prefilter {
+                let s32 = &self.soa32[node.blk as usize * D * 16..(node.blk as usize + 1) * D * 16];
+                let mut rest = near;
+                while rest != 0 {
+                    let a = rest.trailing_zeros() as usize;
+                    rest &= rest - 1;
+                    let b = if rest != 0 {
+                        let b = rest.trailing_zeros() as usize;
+                        rest &= rest - 1;
+                        b
+                    } else {
+                        a
+                    };
+                    let mut acc = zero32;
+                    for k in 0..D {
+                        let x = _mm512_mask_blend_ps(
+                            0xff00,
+                            _mm512_set1_ps(xs[k][a]),
+                            _mm512_set1_ps(xs[k][b]),
+                        );
+                        let y = _mm512_loadu_ps(s32[k * 16..].as_ptr());
+                        let u = _mm512_sub_ps(y, x);
+                        acc = _mm512_fmadd_ps(u, u, acc);
+                    }
+                    let m = _mm512_cmp_ps_mask::<_CMP_LE_OQ>(acc, lim32);
+                    pre[a] = m as u8;
+                    pre[b] = (m >> 8) as u8;
+                }
+            }
+            for (i, blk) in blocks.iter().enumerate() {
+                let mut near = (near >> (8 * i)) as u8;
+                let PairBuf { d2, w } = &mut out[i];
+                while near != 0 {
+                    let l = near.trailing_zeros() as usize;
+                    near &= near - 1;
+                    let qa = blk.q0 as usize + l;
+                    // (Prefiltered) no lane within reach, or none after qa.
+                    let after = if !prefilter {
+                        0xff
+                    } else if lo <= qa {
+                        if qa + 1 >= lo + LANES {
+                            0
+                        } else {
+                            !(((2u32 << (qa - lo)) - 1) as u8)
+                        }
+                    } else {
+                        0xff
+                    };
+                    if prefilter && pre[8 * i + l] & after == 0 {
+                        continue;
+                    }
+                    let p = &self.pts[qa * D..(qa + 1) * D];
+                    let mut pv = [zero; D];
+                    for (v, &x) in pv.iter_mut().zip(p) {
+                        *v = _mm512_set1_pd(x);
+                    }
+                    for (bi, qb0) in (lo..hi).step_by(LANES).enumerate() {
+                        if qb0 + LANES <= qa + 1 {
+                            continue;
+                        }
+                        let lb = node.blk as usize + bi;
+                        let s = &self.soa[lb * D * LANES..(lb + 1) * D * LANES];
+                        let mut acc = zero;
+                        let mut e = one;
+                        for k in 0..D {
+                            let y = _mm512_loadu_pd(s[k * LANES..].as_ptr());
+                            let mut d = _mm512_abs_pd(_mm512_sub_pd(y, pv[k]));
+                            if T {
+                                let o = _mm512_sub_pd(one, d);
+                                d = _mm512_min_pd(o, d);
+                            }
+                            // No FMA: the values of `block_d2` and `dist2`.
+                            acc = _mm512_add_pd(acc, _mm512_mul_pd(d, d));
+                            if want_w {
+                                e = _mm512_mul_pd(e, _mm512_sub_pd(one, d));
+                            }
+                        }
+                        // Lanes within reach, past the block's end or not after qa cleared.
+                        let mut bits = ((1u32 << (hi - qb0).min(LANES)) - 1) as u8;
+                        if qb0 <= qa {
+                            bits &= !(((2u32 << (qa - qb0)) - 1) as u8);
+                        }
+                        let bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(bits, acc, reach);
+                        if bits == 0 {
+                            continue;
+                        }
+                        let cnt = bits.count_ones() as usize;
+                        d2.reserve(LANES);
+                        let at = d2.len();
+                        _mm512_storeu_pd(
+                            d2.as_mut_ptr().add(at),
+                            _mm512_maskz_compress_pd(bits, acc),
+                        );
+                        // SAFETY: LANES slots were reserved and the first `cnt` written.
+                        d2.set_len(at + cnt);
+                        if want_w {
+                            w.reserve(LANES);
+                            let at = w.len();
+                            _mm512_storeu_pd(
+                                w.as_mut_ptr().add(at),
+                                _mm512_maskz_compress_pd(bits, e),
+                            );
+                            // SAFETY: as for `d2`.
+                            w.set_len(at + cnt);
+                        }
                     }
                 }
             }
