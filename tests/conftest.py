@@ -1,4 +1,7 @@
+import os
 import signal
+import subprocess
+import sys
 
 import numpy as np
 import pointillist as pt
@@ -77,3 +80,13 @@ FACTORIES = {
 def sampler_case(request):
     make, n = FACTORIES[request.param]
     return request.param, make, n
+
+
+def outputs_on_thread_counts(code: str, threads: "tuple[int, ...]" = (1, 3)) -> "list[str]":
+    """The stripped stdout of ``python -c code`` under each ``RAYON_NUM_THREADS``."""
+    out = []
+    for t in threads:
+        env = dict(os.environ, RAYON_NUM_THREADS=str(t))
+        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+        out.append(r.stdout.strip())
+    return out

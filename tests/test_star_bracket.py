@@ -1,11 +1,8 @@
 """Star-discrepancy bounds: improved threshold accepting and adaptive bracketing."""
 
-import os
-import subprocess
-import sys
-
 import numpy as np
 import pytest
+from conftest import outputs_on_thread_counts
 from pointillist import ParameterError
 from pointillist.metrics import discrepancy
 
@@ -76,11 +73,7 @@ def test_bracket_same_result_on_any_thread_count() -> None:
         "b = discrepancy.star_bracket(x, iterations=1000, restarts=6, max_splits=3000, seed=4)\n"
         "print(b.lower.hex(), b.upper.hex(), b.splits)"
     )
-    out = []
-    for threads in ("1", "3"):
-        env = dict(os.environ, RAYON_NUM_THREADS=threads)
-        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-        out.append(r.stdout.strip())
+    out = outputs_on_thread_counts(code)
     assert out[0] == out[1]
 
 
@@ -166,9 +159,5 @@ def test_depth_first_passes_tighten_the_6d_bound_and_match_on_any_thread_count()
         "b = discrepancy.star_bracket(x, iterations=200, restarts=2, max_splits=100000, max_kept=4096, seed=4)\n"
         "print(b.lower.hex(), b.upper.hex(), b.splits, b.stopped)"
     )
-    out = []
-    for threads in ("1", "3"):
-        env = dict(os.environ, RAYON_NUM_THREADS=threads)
-        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-        out.append(r.stdout.strip())
+    out = outputs_on_thread_counts(code)
     assert out[0] == out[1]

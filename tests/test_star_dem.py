@@ -1,11 +1,8 @@
 """Exact star discrepancy by Dobkin–Eppstein–Mitchell against the enumeration."""
 
-import os
-import subprocess
-import sys
-
 import numpy as np
 import pytest
+from conftest import outputs_on_thread_counts
 from pointillist import ParameterError
 from pointillist.metrics import discrepancy
 
@@ -66,9 +63,5 @@ def test_dem_same_value_on_any_thread_count() -> None:
         "x = np.random.default_rng(3).random((700, 4))\n"
         "print(discrepancy.star(x, method='dem').hex())"
     )
-    out = []
-    for threads in ("1", "3"):
-        env = dict(os.environ, RAYON_NUM_THREADS=threads)
-        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-        out.append(r.stdout.strip())
+    out = outputs_on_thread_counts(code)
     assert out[0] == out[1]
