@@ -4,7 +4,9 @@ use crate::arrays::borrow;
 use crate::detach::run_cancellable;
 use crate::errors::py_err;
 use numpy::PyReadonlyArray2;
-use pointillist::metrics::discrepancy::bracket::{default_max_splits, star_bracket, BracketOptions};
+use pointillist::metrics::discrepancy::bracket::{
+    default_max_splits, star_bracket, BracketOptions,
+};
 use pointillist::points::PointsView;
 use pyo3::prelude::*;
 

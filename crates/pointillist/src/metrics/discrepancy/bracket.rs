@@ -486,7 +486,8 @@ fn split(
     let inv_n = |c: usize| c as f64 * inv;
     let (va, vb): (f64, f64) = (bx.a.iter().product(), bx.b.iter().product());
     let bound_lo = (with(&bx.b) - inv_n(bx.open_a)).max(inv_n(bx.open_a + n_lo) - va);
-    let bound_hi = (vb - inv_n(bx.open_a + moved)).max(inv_n(bx.open_a + moved + n_hi) - with(&bx.a));
+    let bound_hi =
+        (vb - inv_n(bx.open_a + moved)).max(inv_n(bx.open_a + moved + n_hi) - with(&bx.a));
     let keep = |v: &[u8], k: usize| if counted { v[..k].to_vec() } else { Vec::new() };
     let lo = need(bound_lo).then(|| {
         let mut b = bx.b.clone();
