@@ -79,8 +79,9 @@ def _pair(kind: str, doc: str) -> "tuple[Callable[..., float], Callable[..., flo
     rooted.__name__, squared.__name__ = kind, f"{kind}_squared"
     rooted.__qualname__, squared.__qualname__ = rooted.__name__, squared.__name__
     rooted.__doc__ = (
-        f"The {doc} (rooted). Cost O(n log n) in 2D, O(n log² n) by divide and conquer"
-        " for l2_star/generalized in 3D past n = 8,192, O(n²·d) otherwise."
+        f"The {doc} (rooted). Cost O(n log n) in 2D, O(n log^(d-1) n) by divide and conquer"
+        " for l2_star/generalized in 3D-6D past n = 1,024-8,192 (centered/symmetric in 3D"
+        " past 16,384), O(n²·d) otherwise."
     )
     squared.__doc__ = f"The square of the {doc}."
     return rooted, squared

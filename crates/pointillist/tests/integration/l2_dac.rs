@@ -3,6 +3,7 @@
 use pointillist::metrics::discrepancy::*;
 use pointillist::points::PointsView;
 use pointillist::seed::{next_f64, Seed, Stream};
+use pointillist::sequence::select;
 
 fn random(n: usize, d: usize, seed: u64, bits: Option<u32>) -> Vec<f64> {
     let mut rng = Seed(seed).rng(Stream::Block, 0);
@@ -97,6 +98,33 @@ fn dac_keeps_small_discrepancies() {
 }
 
 #[test]
+fn dac_matches_direct_on_sobol_points_past_the_leaves() {
+    // Owen-scrambled and plain Sobol' points: D² is ~1e-7 of the O(1) sums
+    // (the hardest cancellation), and n spans several levels of splits and
+    // merges above the directly summed leaves and their plain row sums.
+    for (d, n) in [(3usize, 8192usize), (4, 4096), (5, 2048), (6, 1024)] {
+        for scramble in ["owen", "none"] {
+            let s = select::sobol(d, scramble, 3, "natural", false).unwrap();
+            let pts = s.sample(n).unwrap();
+            for kind in L2Kind::ALL {
+                let (a, b) = both(&pts.data, d, kind, None);
+                // Rank three (never taken by `auto`): its separable terms
+                // cancel, ~1e-9 here and ~1e-8 at 65,536 points.
+                let rank3 = matches!(
+                    kind,
+                    L2Kind::WrapAround | L2Kind::Mixture | L2Kind::Diaphony
+                );
+                let tol = if rank3 { 1e-8 } else { 1e-9 };
+                assert!(
+                    (a - b).abs() <= tol * a.abs(),
+                    "{kind:?} {scramble} d={d} n={n}: direct {a:e}, dac {b:e}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn auto_takes_divide_and_conquer_past_the_crossover() {
     let n = pointillist::metrics::discrepancy::l2::DAC_CROSSOVER_3D;
     let data = random(n, 3, 5, None);
@@ -120,4 +148,10 @@ fn auto_takes_divide_and_conquer_past_the_crossover() {
         sq2(L2Kind::Centered, Method::Auto).to_bits(),
         sq2(L2Kind::Centered, Method::Direct).to_bits()
     );
+    // Every crossover is in 3D–6D; 7D, rank two in 4D and rank three stay direct.
+    for kind in L2Kind::ALL {
+        assert_eq!(l2::dac_crossover(kind, false, 7), None);
+    }
+    assert_eq!(l2::dac_crossover(L2Kind::Centered, false, 4), None);
+    assert_eq!(l2::dac_crossover(L2Kind::WrapAround, false, 3), None);
 }

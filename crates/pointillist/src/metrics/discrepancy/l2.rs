@@ -115,7 +115,8 @@ impl L2Kind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
     /// The O(n log n) algorithm in 2D; the divide and conquer where it pays
-    /// (rank-one kernels, 3D from n = 8,192, 4D from 32,768); the direct sum otherwise.
+    /// (the rank-one kernels in 3D–6D from n = 1,024–8,192, the rank-two
+    /// ones in 3D from 16,384; see [`dac_crossover`]); the direct sum otherwise.
     #[default]
     Auto,
     /// The direct parallel O(n²·d) sum.
@@ -318,8 +319,9 @@ pub const DIRECT_MAX_WORK: f64 = 2e12;
 
 /// A discrepancy of `kind` for `points` in the unit cube.
 ///
-/// Cost: O(n log n) in 2D, O(n log² n) for the L2-star family in 3D (from
-/// n = 8,192), O(n²·d/2) otherwise (parallel). `weights` are the
+/// Cost: O(n log n) in 2D, O(r^d·n log^(d−1) n) by the divide and conquer
+/// past [`dac_crossover`] (the L2-star family in 3D–6D), O(n²·d/2)
+/// otherwise (parallel). `weights` are the
 /// product weights γ_k (one per coordinate, ≥ 0).
 ///
 /// # Errors
@@ -661,27 +663,41 @@ fn kind_rank(kind: L2Kind, weighted: bool) -> usize {
     }
 }
 
-/// Whether the divide and conquer beats the direct sum, by the crossover
-/// measured with `benchmarks/bench_metrics.py --l2` (one core, random
-/// points): only the rank-one kernels (`l2_star`, `generalized`, unweighted
-/// `unanchored`) gain, at n ≥ 8,192 in 3D (4.3× at 16,384, 19× at 65,536)
-/// and n ≥ 32,768 in 4D; with r = 2 or 3 terms per axis the r^d factor
-/// loses to the vectorised direct sum at every size measured (up to 16,384).
+/// Whether the divide and conquer beats the direct sum (see [`dac_crossover`]).
 fn dac_pays(kind: L2Kind, weighted: bool, n: usize, dim: usize) -> bool {
-    if kind_rank(kind, weighted) != 1 {
-        return false;
-    }
-    match dim {
-        3 => n >= DAC_CROSSOVER_3D,
-        4 => n >= DAC_CROSSOVER_4D,
-        _ => false,
+    dac_crossover(kind, weighted, dim).is_some_and(|c| n >= c)
+}
+
+/// The smallest n at which `Auto` takes the divide and conquer for `kind`
+/// in `dim` (≥ 3) dimensions, or `None` where the direct sum always wins.
+///
+/// Measured with `benchmarks/bench_metrics.py --l2` on one core, random
+/// points (CPU time, dac against direct): the rank-one kernels (`l2_star`,
+/// `generalized`, unweighted `unanchored`) gain from 1,024 points in 3D
+/// (5.5× at 8,192, ~27× at 65,536), 2,048 in 4D (3.5× at 16,384, ~8× at
+/// 65,536), 4,096 in 5D (3.4× at 65,536) and 8,192 in 6D (2× at 65,536);
+/// rank two (`centered`, `symmetric`) from 16,384 in 3D (5× at 65,536).
+/// Past that the r^d factor loses to the vectorised direct sum (`centered`
+/// in 4D: 0.4× at 32,768), and past 6D nothing was measured. Rank three
+/// (`wrap_around`, `mixture`, `diaphony`) stays direct: 1.3× at 65,536 in
+/// 3D, but its separable terms cancel (the pieces are O(1), the kernel
+/// less), so on Sobol' points there it is only within ~1e-8 of the direct
+/// sum (rank one and two: within 1e-9, most within 1e-10).
+pub fn dac_crossover(kind: L2Kind, weighted: bool, dim: usize) -> Option<usize> {
+    match (kind_rank(kind, weighted), dim) {
+        (1, 3) => Some(DAC_CROSSOVER_3D),
+        (1, 4) => Some(DAC_CROSSOVER_4D),
+        (1, 5) => Some(4096),
+        (1, 6) => Some(8192),
+        (2, 3) => Some(16384),
+        _ => None,
     }
 }
 
 /// Smallest n at which `Auto` takes the divide and conquer in 3D (rank one).
-pub const DAC_CROSSOVER_3D: usize = 8192;
+pub const DAC_CROSSOVER_3D: usize = 1024;
 /// Smallest n at which `Auto` takes the divide and conquer in 4D (rank one).
-pub const DAC_CROSSOVER_4D: usize = 32768;
+pub const DAC_CROSSOVER_4D: usize = 2048;
 
 /// `Σ_i Σ_j Π_k (α + γ_k κ(x_ik, x_jk))` by the divide and conquer.
 fn dac_double_sum(points: PointsView<'_>, kind: L2Kind, ax: &[Axis], cancel: Cancel<'_>) -> Dd {
