@@ -922,9 +922,18 @@ impl KdTree {
                     pre[b] = (m >> 8) as u8;
                 }
             }
+            let leaf_blocks = (hi - lo).div_ceil(LANES);
             for (i, blk) in blocks.iter().enumerate() {
                 let mut near = (near >> (8 * i)) as u8;
                 let PairBuf { d2, w } = &mut out[i];
+                // Room for every store of this leaf at once: the stores
+                // below are then unconditional (no branch on whether a
+                // lane is within reach, no capacity check per store).
+                let room = near.count_ones() as usize * leaf_blocks * LANES;
+                d2.reserve(room);
+                if want_w {
+                    w.reserve(room);
+                }
                 while near != 0 {
                     let l = near.trailing_zeros() as usize;
                     near &= near - 1;
@@ -976,21 +985,20 @@ impl KdTree {
                             bits &= !(((2u32 << (qa - qb0)) - 1) as u8);
                         }
                         let bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(bits, acc, reach);
-                        if bits == 0 {
-                            continue;
-                        }
                         let cnt = bits.count_ones() as usize;
-                        d2.reserve(LANES);
                         let at = d2.len();
+                        debug_assert!(at + LANES <= d2.capacity());
                         _mm512_storeu_pd(
                             d2.as_mut_ptr().add(at),
                             _mm512_maskz_compress_pd(bits, acc),
                         );
-                        // SAFETY: LANES slots were reserved and the first `cnt` written.
+                        // SAFETY: the leaf's stores were reserved (at most
+                        // one per point and leaf block, each advancing the
+                        // length by at most LANES) and the first `cnt` written.
                         d2.set_len(at + cnt);
                         if want_w {
-                            w.reserve(LANES);
                             let at = w.len();
+                            debug_assert!(at + LANES <= w.capacity());
                             _mm512_storeu_pd(
                                 w.as_mut_ptr().add(at),
                                 _mm512_maskz_compress_pd(bits, e),
