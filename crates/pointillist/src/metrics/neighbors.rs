@@ -1202,3 +1202,72 @@ pub fn packing_radius(n: usize, dim: usize) -> Result<f64, Error> {
         std::f64::consts::PI.powf(dim as f64 / 2.0) / libm::tgamma(dim as f64 / 2.0 + 1.0);
     Ok((PACKING_DENSITY[dim - 1] / (n as f64 * unit_ball)).powf(1.0 / dim as f64))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::points::Domain;
+
+    /// [`KdTree::pair_d2_from`] (AVX-512 where the CPU has it) gives each
+    /// block the pairs, squared distances, edge products and order of
+    /// [`KdTree::for_each_pair_from`], appended after what the buffers
+    /// already hold (tight capacity): on uniform points, and on two points
+    /// of 40 copies each (leaves of 5 blocks).
+    #[test]
+    fn pair_d2_from_matches_for_each_pair_from() {
+        for dim in 4..=KD_MAX_DIM {
+            let u = |i: usize| (mix64((i + 977 * dim) as u64) >> 11) as f64 / (1u64 << 53) as f64;
+            let uniform: Vec<f64> = (0..700 * dim).map(u).collect();
+            let twins: Vec<f64> = (0..80 * dim).map(|i| u(i % (2 * dim))).collect();
+            for (data, several) in [(uniform, false), (twins, true)] {
+                for toroidal in [true, false] {
+                    check(&data, dim, toroidal, several);
+                }
+            }
+        }
+    }
+
+    fn check(data: &[f64], dim: usize, toroidal: bool, several: bool) {
+        let points = PointsView {
+            data,
+            dim,
+            domain: Domain::UnitCube,
+        };
+        let tree = KdTree::new(points);
+        let blocks = tree.blocks();
+        let leaves = tree.nodes.iter().filter(|c| c.left == 0).count();
+        assert_eq!(blocks.len() > leaves, several);
+        let reach2 = 0.04 * dim as f64;
+        let want_w = !toroidal;
+        let mut total = 0;
+        for two in blocks.chunks(2) {
+            let mut got: [PairBuf; 2] = Default::default();
+            for o in &mut got {
+                o.d2 = vec![-1.0];
+                o.w = if want_w { vec![-2.0] } else { Vec::new() };
+                o.d2.shrink_to_fit();
+                o.w.shrink_to_fit();
+            }
+            tree.pair_d2_from(two, reach2, toroidal, want_w, &mut got);
+            for (blk, o) in two.iter().zip(&got) {
+                let mut d2 = vec![-1.0];
+                let mut w = if want_w { vec![-2.0] } else { Vec::new() };
+                tree.for_each_pair_from(*blk, reach2, toroidal, &mut |qa, qb, v| {
+                    d2.push(v);
+                    if want_w {
+                        let mut e = 1.0;
+                        for (&a, &b) in tree.coords(qa).iter().zip(tree.coords(qb)) {
+                            e *= 1.0 - delta(a, b, false);
+                        }
+                        w.push(e);
+                    }
+                });
+                total += d2.len() - 1;
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&o.d2), bits(&d2), "dim {dim} toroidal {toroidal}");
+                assert_eq!(bits(&o.w), bits(&w), "dim {dim} toroidal {toroidal}");
+            }
+        }
+        assert!(total > 1000, "dim {dim}: {total} pairs");
+    }
+}
