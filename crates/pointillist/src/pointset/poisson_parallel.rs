@@ -305,7 +305,7 @@ fn uncovered<const D: usize>(
                 *f = (a * a).max(e * e);
             }
         }
-        mask &= !corner_bits(&far, q, r2);
+        mask &= !corner_bits_reference(&far, q, r2);
         if mask == 0 {
             return 0;
         }
@@ -335,34 +335,78 @@ pub fn fill(
 
 /// Coverage bits of sub-cells of the cell at `lo` by the point `pq`: a
 /// sub-cell is covered when its farthest corner is within √r2 of `pq`.
-#[inline]
+#[inline(always)]
 fn covered_by<const D: usize>(lo: &[f64; D], pq: &[f64], sub: f64, q: usize, r2: f64) -> u64 {
     let mut far = [[0.0f64; 8]; D];
     // The sum of the per-axis minima bounds every sum below (fp addition is
     // monotonic and the sums are formed in the same order): a point that
-    // cannot cover any sub-cell is rejected without forming the q^D sums.
+    // cannot cover any sub-cell is rejected without forming the q^D sums,
+    // as soon as the partial sum of the minima reaches r2 (the terms are
+    // non-negative, so the full sum would too).
     let mut least = 0.0;
     for b in 0..D {
         let mut m = f64::INFINITY;
         for (s, f) in far[b].iter_mut().enumerate().take(q) {
             let a = lo[b] + s as f64 * sub - pq[b];
             let e = a + sub;
-            *f = (a * a).max(e * e);
-            m = m.min(*f);
+            // The inputs are finite: plain compares give f64::max / min.
+            let (aa, ee) = (a * a, e * e);
+            *f = if aa > ee { aa } else { ee };
+            m = if *f < m { *f } else { m };
         }
         least += m;
-    }
-    if least >= r2 {
-        return 0;
+        if least >= r2 {
+            return 0;
+        }
     }
     corner_bits(&far, q, r2)
 }
 
 /// The bits of the sub-cells whose farthest corner is within √r2: the
 /// farthest-corner squared distances of every sub-cell, built axis by axis
-/// from the per-axis ones in `far` (axis 0 slowest).
-#[inline]
+/// from the per-axis ones in `far` (axis 0 slowest), without a buffer. Each
+/// sum is `((0 + far[0][i0]) + far[1][i1]) + …`, the order of
+/// [`corner_bits_reference`], so the bits are the same (tested).
+#[inline(always)]
 fn corner_bits<const D: usize>(far: &[[f64; 8]; D], q: usize, r2: f64) -> u64 {
+    let last = &far[D - 1];
+    // An odometer over axes 0..D-1 (axis 0 slowest) with its prefix sums:
+    // pre[b] is the sum over the axes before b.
+    let mut idx = [0usize; D];
+    let mut pre = [0.0f64; D];
+    for b in 0..D - 1 {
+        pre[b + 1] = pre[b] + far[b][0];
+    }
+    let outer = q.pow(D as u32 - 1);
+    let mut covered = 0u64;
+    for t in 0..outer {
+        let base = pre[D - 1];
+        let mut nib = 0u64;
+        for (s, &f) in last.iter().enumerate().take(q) {
+            nib |= u64::from(base + f < r2) << s;
+        }
+        covered |= nib << (t * q);
+        // Advance the odometer over axes D-2 down to 0.
+        let mut b = D - 1;
+        while b > 0 {
+            b -= 1;
+            idx[b] += 1;
+            if idx[b] < q {
+                break;
+            }
+            idx[b] = 0;
+        }
+        for a in b..D - 1 {
+            pre[a + 1] = pre[a] + far[a][idx[a]];
+        }
+    }
+    covered
+}
+
+/// The buffered form of [`corner_bits`] this module had before (the test
+/// oracle, also used by [`run_reference`]).
+#[cfg(test)]
+fn corner_bits_reference<const D: usize>(far: &[[f64; 8]; D], q: usize, r2: f64) -> u64 {
     let mut sums = [0.0f64; 64];
     let mut len = 1usize;
     for fb in far.iter() {
@@ -421,6 +465,448 @@ fn try_filled<T: Clone>(
     Ok(out)
 }
 
+/// The body of [`run`], expanded in a portable and an AVX2 function so that
+/// its closures (the per-slab phases) are compiled for the same target.
+macro_rules! run_body {
+    ($r:ident, $toroidal:ident, $seed:ident, $cancel:ident) => {{
+        let (r, toroidal, seed, cancel) = ($r, $toroidal, $seed, $cancel);
+        check_run::<D>(r)?;
+        let mut lay = Layout::<D>::new(r, toroidal)?;
+        let total = lay.total();
+        let what = || format!("a parallel Poisson-disk grid of {total} cells in {D}D");
+        let mut pts: Vec<f64> = try_filled("radius", &what, total * D, f64::NAN)?;
+        let mut darts: Vec<f64> = try_filled("radius", &what, total * D, f64::NAN)?;
+        let mut prio: Vec<u64> = try_filled("radius", &what, total, 0)?;
+        let mut state: Vec<u8> = try_filled("radius", &what, total, NONE)?;
+        let mut next: Vec<u8> = try_filled("radius", &what, total, NONE)?;
+        // The round a cell's point was placed in, plus one (0: no point).
+        let mut born: Vec<u8> = try_filled("radius", &what, total, 0)?;
+        let g = lay.g;
+        let per_slab = lay.inner.len();
+        // The uncovered sub-cells of every open cell, from the first masked round.
+        let mut mask: Vec<u64> = try_filled("radius", &what, total, 0)?;
+        let mut open: Vec<Vec<u32>> = Vec::new();
+        let mut undecided: Vec<Vec<Dart>> = Vec::new();
+        open.try_reserve_exact(g)
+            .map_err(|_| Error::param("radius", what()))?;
+        undecided
+            .try_reserve_exact(g)
+            .map_err(|_| Error::param("radius", what()))?;
+        for _ in 0..g {
+            let mut o: Vec<u32> = try_vec("radius", &what, per_slab)?;
+            o.extend(0..per_slab as u32);
+            open.push(o);
+            undecided.push(try_vec("radius", &what, per_slab)?);
+        }
+        // Nearest neighbour cells first, so coverage closes a cell sooner.
+        {
+            let stride = lay.stride;
+            let reach = lay.reach as isize;
+            let gap = |dl: isize| -> isize {
+                let mut rest = dl + (0..D).map(|b| reach * stride[b] as isize).sum::<isize>();
+                let mut s = 0;
+                for &st in &stride {
+                    let o = rest / st as isize - reach;
+                    rest %= st as isize;
+                    s += (o.abs() - 1).max(0).pow(2);
+                }
+                s
+            };
+            lay.block.sort_by_key(|&dl| gap(dl));
+            lay.runs.sort_by_key(|&dl| gap(dl));
+        }
+        // The block by its offset along axis 0 (index offset + reach).
+        // Each entry is the flat delta and its offset on every axis.
+        let mut block_rows: Vec<Vec<(isize, [isize; D])>> = vec![Vec::new(); 2 * lay.reach + 1];
+        {
+            let lift: isize = (0..D)
+                .map(|b| lay.reach as isize * lay.stride[b] as isize)
+                .sum();
+            for &dl in &lay.block {
+                let mut rest = dl + lift;
+                let mut o = [0isize; D];
+                for b in 0..D {
+                    o[b] = rest / lay.stride[b] as isize - lay.reach as isize;
+                    rest %= lay.stride[b] as isize;
+                }
+                block_rows[(dl + lift) as usize / lay.stride[0]].push((dl, o));
+            }
+        }
+        // The flat delta of each rival bit (run by run of the block).
+        let rival_at: Vec<isize> = (0..lay.runs.len() * lay.run_len)
+            .map(|at| lay.runs[at / lay.run_len] + (at % lay.run_len) as isize)
+            .collect();
+        // Per padded slab, the cells (padded index) whose point the previous round
+        // placed, halo copies included.
+        let mut fresh_cells: Vec<Vec<u32>> = vec![Vec::new(); lay.p];
+        // Rivals of a dart are kept as bits over the block's runs when it has at most 128 cells.
+        let rival_bits = lay.runs.len() * lay.run_len <= 128;
+        let interior = lay.interior();
+        let interior_slabs = lay.reach..lay.reach + g;
+        let r2 = r * r;
+        let side = 1.0 / g as f64;
+        let q = subdivisions(D);
+        let sub = side / q as f64;
+        let slab = lay.slab;
+        let full = if q.pow(D as u32) == 64 {
+            u64::MAX
+        } else {
+            (1u64 << q.pow(D as u32)) - 1
+        };
+        let mut total_points = 0usize;
+        for round in 0..PARALLEL_MAX_ROUNDS {
+            cancel.check()?;
+            let key = seed.derive(Stream::Block, u64::from(round)).0;
+            let masked = round >= WHOLE_CELL_ROUNDS;
+            // Masks meet every point the first masked round, then the new ones.
+            let first_masked = round == WHOLE_CELL_ROUNDS;
+            let fresh = round as u8;
+            let any_points = total_points > 0;
+            let (pts_ref, born_ref, lay_ref) = (&pts, &born, &lay);
+            if masked && !first_masked {
+                // The points of the previous round meet the masks of the open
+                // cells within reach (each pair once, so every mask is the AND
+                // over all points, as if recomputed).
+                let (fresh_ref, rows_ref) = (&fresh_cells, &block_rows);
+                let reach = lay.reach;
+                let stride = lay.stride;
+                let p = lay.p;
+                mask[interior.clone()]
+                    .par_chunks_mut(slab)
+                    .enumerate()
+                    .for_each(|(k, mk)| {
+                        if cancel.is_set() {
+                            return;
+                        }
+                        let kk = k + reach;
+                        let base = kk * stride[0];
+                        for (row, deltas) in rows_ref.iter().enumerate() {
+                            // A point in slab kk + reach - row reaches slab kk by this row.
+                            let src = kk + reach - row;
+                            for &n in &fresh_ref[src] {
+                                let n = n as usize;
+                                let pq = &pts_ref[n * D..n * D + D];
+                                // The padded coordinates of the point's cell.
+                                let mut un = [0isize; D];
+                                for b in 1..D {
+                                    un[b] = ((n / stride[b]) % p) as isize;
+                                }
+                                for &(dl, o) in deltas {
+                                    // A halo point's block may wrap past the padded
+                                    // rows: such targets land outside the interior
+                                    // on some axis and are skipped (the target of
+                                    // the flat index n + dl then lies in the halo
+                                    // or another slab, as the flat test had it).
+                                    let mut inside = true;
+                                    for b in 1..D {
+                                        let u = un[b] + o[b];
+                                        inside &= u >= reach as isize && u < (reach + g) as isize;
+                                    }
+                                    if !inside {
+                                        continue;
+                                    }
+                                    let c = (n as isize + dl) as usize;
+                                    let off = c - base;
+                                    if mk[off] == 0 || born_ref[c] != 0 {
+                                        continue;
+                                    }
+                                    let mut lo = [0.0f64; D];
+                                    lo[0] = k as f64 * side;
+                                    for b in 1..D {
+                                        lo[b] = ((un[b] + o[b]) as f64 - reach as f64) * side;
+                                    }
+                                    mk[off] &= !covered_by(&lo, pq, sub, q, r2);
+                                }
+                            }
+                        }
+                    });
+                cancel.check()?;
+            }
+            // Darts: one per open cell, tested against the points.
+            let work: usize = open.iter().map(Vec::len).sum();
+            let min_len = (4096 * g / work.max(1)).max(1);
+            let thrown: usize = darts[interior.start * D..interior.end * D]
+                .par_chunks_mut(slab * D)
+                .zip(prio[interior.clone()].par_chunks_mut(slab))
+                .zip(state[interior.clone()].par_chunks_mut(slab))
+                .zip(mask[interior.clone()].par_chunks_mut(slab))
+                .zip(open.par_iter_mut())
+                .zip(undecided.par_iter_mut())
+                .enumerate()
+                .with_min_len(min_len)
+                .map(|(k, (((((dk, pk), sk), mk), ok), uk))| {
+                    uk.clear();
+                    if cancel.is_set() {
+                        return 0;
+                    }
+                    let base = (k + lay_ref.reach) * lay_ref.stride[0];
+                    let mut thrown = 0usize;
+                    ok.retain(|&j| {
+                        let (off, co) = lay_ref.inner[j as usize];
+                        let c = base + off;
+                        let mut cell = [0usize; D];
+                        cell[0] = k;
+                        for b in 1..D {
+                            cell[b] = co[b] as usize;
+                        }
+                        let mut lo = [0.0f64; D];
+                        for b in 0..D {
+                            lo[b] = cell[b] as f64 * side;
+                        }
+                        if first_masked {
+                            let mut m = full;
+                            for &dl in &lay_ref.block {
+                                let n = (c as isize + dl) as usize;
+                                if born_ref[n] == 0 {
+                                    continue;
+                                }
+                                m &= !covered_by(&lo, &pts_ref[n * D..n * D + D], sub, q, r2);
+                                if m == 0 {
+                                    break;
+                                }
+                            }
+                            mk[off] = m;
+                        }
+                        if masked && mk[off] == 0 {
+                            return false;
+                        }
+                        thrown += 1;
+                        let mut id = 0u64;
+                        for &v in &cell {
+                            id = id * g as u64 + v as u64;
+                        }
+                        let mut z = Draws::new(key, id);
+                        let mut x = [0.0f64; D];
+                        if masked {
+                            // A uniform sub-cell among the uncovered ones.
+                            let mut m = mk[off];
+                            let pick =
+                                ((z.next() as u128 * u128::from(m.count_ones())) >> 64) as u32;
+                            for _ in 0..pick {
+                                m &= m - 1;
+                            }
+                            let mut bit = m.trailing_zeros() as usize;
+                            for b in (0..D).rev() {
+                                let s = bit % q;
+                                bit /= q;
+                                x[b] = (lo[b] + (s as f64 + unit_f64(z.next())) * sub)
+                                    .min(ONE_MINUS_EPSILON);
+                            }
+                        } else {
+                            for b in (0..D).rev() {
+                                x[b] = (lo[b] + unit_f64(z.next()) * side).min(ONE_MINUS_EPSILON);
+                            }
+                        }
+                        if any_points && conflicts(lay_ref, pts_ref, c, &x, r2) {
+                            return true;
+                        }
+                        dk[off * D..off * D + D].copy_from_slice(&x);
+                        // The high half random, the low half the cell: all distinct.
+                        pk[off] = (z.next() & !0xFFFF_FFFF) | id;
+                        sk[off] = UNDECIDED;
+                        uk.push(Dart {
+                            cell: j,
+                            rivals: [0; 2],
+                        });
+                        true
+                    });
+                    thrown
+                })
+                .sum();
+            cancel.check()?;
+            if thrown == 0 {
+                break;
+            }
+            if toroidal {
+                refresh_coords(&lay, &mut darts);
+                refresh(&lay, &mut prio);
+                refresh(&lay, &mut state);
+            }
+            // Resolution: Jacobi sweeps until every dart is accepted or not.
+            let mut first_sweep = true;
+            loop {
+                let (darts_ref, prio_ref, state_ref, rival_ref) =
+                    (&darts, &prio, &state, &rival_at);
+                let work: usize = undecided.iter().map(Vec::len).sum();
+                if work == 0 {
+                    break;
+                }
+                let min_len = (4096 * g / work).max(1);
+                next[interior.clone()]
+                    .par_chunks_mut(slab)
+                    .zip(undecided.par_iter_mut())
+                    .enumerate()
+                    .with_min_len(min_len)
+                    .for_each(|(k, (nk, uk))| {
+                        // A first sweep in 3D is long: poll per slab (the
+                        // verdicts left unwritten are never used).
+                        if cancel.is_set() {
+                            return;
+                        }
+                        let base = (k + lay_ref.reach) * lay_ref.stride[0];
+                        for dart in uk.iter_mut() {
+                            let off = lay_ref.inner[dart.cell as usize].0;
+                            let c = base + off;
+                            if !first_sweep && rival_bits {
+                                // Only the rivals found in the first sweep can
+                                // decide this dart (states only go from
+                                // undecided to accepted or none in a round).
+                                let mut verdict = ACCEPTED;
+                                'words: for w in 0..2 {
+                                    let mut bits = dart.rivals[w];
+                                    while bits != 0 {
+                                        let i = bits.trailing_zeros() as usize;
+                                        bits &= bits - 1;
+                                        let at = 64 * w + i;
+                                        let n = (c as isize + rival_ref[at]) as usize;
+                                        match state_ref[n] {
+                                            ACCEPTED => {
+                                                verdict = NONE;
+                                                break 'words;
+                                            }
+                                            UNDECIDED => verdict = UNDECIDED,
+                                            _ => dart.rivals[w] &= !(1u64 << i),
+                                        }
+                                    }
+                                }
+                                nk[off] = verdict;
+                                continue;
+                            }
+                            let x = &darts_ref[c * D..c * D + D];
+                            let pc = prio_ref[c];
+                            // Branch-free over the block, run by contiguous run: a
+                            // rival is a dart of lower priority within the
+                            // distance (a cell without a dart may hold a stale
+                            // one, masked by its state; the home cell has the
+                            // same priority, so it is never its own rival).
+                            let (mut hit_accepted, mut hit_undecided) = (false, false);
+                            let w = lay_ref.run_len;
+                            for (ri, &st) in lay_ref.runs.iter().enumerate() {
+                                let n0 = (c as isize + st) as usize;
+                                let states = &state_ref[n0..n0 + w];
+                                let prios = &prio_ref[n0..n0 + w];
+                                let ys = &darts_ref[n0 * D..(n0 + w) * D];
+                                let mut bits = 0u64;
+                                for t in 0..w {
+                                    let sn = states[t];
+                                    let mut d2 = 0.0;
+                                    for b in 0..D {
+                                        let e = x[b] - ys[t * D + b];
+                                        d2 += e * e;
+                                    }
+                                    let rival = (sn != NONE) & (prios[t] < pc) & (d2 < r2);
+                                    hit_accepted |= rival & (sn == ACCEPTED);
+                                    let open_rival = rival & (sn == UNDECIDED);
+                                    hit_undecided |= open_rival;
+                                    bits |= u64::from(open_rival) << t;
+                                }
+                                if rival_bits && bits != 0 {
+                                    let i = ri * w;
+                                    dart.rivals[i / 64] |= bits << (i % 64);
+                                    if i % 64 + w > 64 {
+                                        dart.rivals[i / 64 + 1] |= bits >> (64 - i % 64);
+                                    }
+                                }
+                            }
+                            nk[off] = if hit_accepted {
+                                NONE
+                            } else if hit_undecided {
+                                UNDECIDED
+                            } else {
+                                ACCEPTED
+                            };
+                        }
+                    });
+                // The verdicts become the state; the undecided stay listed.
+                let next_ref = &next;
+                state[interior.clone()]
+                    .par_chunks_mut(slab)
+                    .zip(undecided.par_iter_mut())
+                    .enumerate()
+                    .with_min_len(min_len)
+                    .for_each(|(k, (sk, uk))| {
+                        let base = (k + lay_ref.reach) * lay_ref.stride[0];
+                        uk.retain(|dart| {
+                            let off = lay_ref.inner[dart.cell as usize].0;
+                            let v = next_ref[base + off];
+                            sk[off] = v;
+                            v == UNDECIDED
+                        });
+                    });
+                if toroidal {
+                    refresh(&lay, &mut state);
+                }
+                first_sweep = false;
+                cancel.check()?;
+            }
+            // Placement of the accepted darts; every dart state back to NONE.
+            let darts_ref = &darts;
+            let work: usize = open.iter().map(Vec::len).sum();
+            let min_len = (4096 * g / work.max(1)).max(1);
+            fresh_cells.iter_mut().for_each(Vec::clear);
+            let accepted: usize = pts[interior.start * D..interior.end * D]
+                .par_chunks_mut(slab * D)
+                .zip(born[interior.clone()].par_chunks_mut(slab))
+                .zip(state[interior.clone()].par_chunks_mut(slab))
+                .zip(open.par_iter_mut())
+                .zip(fresh_cells[interior_slabs.clone()].par_iter_mut())
+                .enumerate()
+                .with_min_len(min_len)
+                .map(|(k, ((((pk, bk), sk), ok), fk))| {
+                    let base = (k + lay_ref.reach) * lay_ref.stride[0];
+                    let mut placed = 0usize;
+                    ok.retain(|&j| {
+                        let off = lay_ref.inner[j as usize].0;
+                        let c = base + off;
+                        let s = sk[off];
+                        sk[off] = NONE;
+                        if s == ACCEPTED {
+                            pk[off * D..off * D + D].copy_from_slice(&darts_ref[c * D..c * D + D]);
+                            bk[off] = fresh + 1;
+                            fk.push(c as u32);
+                            placed += 1;
+                            return false;
+                        }
+                        true
+                    });
+                    placed
+                })
+                .sum();
+            total_points += accepted;
+            if toroidal {
+                refresh_coords(&lay, &mut pts);
+                refresh(&lay, &mut born);
+                for &(dst, src, _) in &lay.halo {
+                    if born[src as usize] == fresh + 1 {
+                        fresh_cells[dst as usize / slab].push(dst);
+                    }
+                }
+            }
+            // Later rounds add little (slivers finer than the sub-cells): stop
+            // once a round adds under 1/STOP_FRACTION of the points.
+            if round >= WHOLE_CELL_ROUNDS && accepted * STOP_FRACTION < total_points {
+                break;
+            }
+        }
+        cancel.check()?;
+        let mut out: Vec<f64> = try_vec(
+            "radius",
+            &|| format!("{total_points} points in {D}D"),
+            total_points * D,
+        )?;
+        for k in 0..g {
+            let base = (k + lay.reach) * lay.stride[0];
+            for &(off, _) in &lay.inner {
+                let c = base + off;
+                if born[c] != 0 {
+                    out.extend_from_slice(&pts[c * D..c * D + D]);
+                }
+            }
+        }
+        Ok(out)
+    }};
+}
+
 /// The run as a sequence of rounds over per-slab lists of the open cells
 /// (and, in the resolution, of the undecided darts), so that late rounds,
 /// where few cells are still open, cost in proportion to those cells and not
@@ -434,424 +920,37 @@ fn run<const D: usize>(
     seed: Seed,
     cancel: Cancel<'_>,
 ) -> Result<Vec<f64>, Error> {
-    check_run::<D>(r)?;
-    let mut lay = Layout::<D>::new(r, toroidal)?;
-    let total = lay.total();
-    let what = || format!("a parallel Poisson-disk grid of {total} cells in {D}D");
-    let mut pts: Vec<f64> = try_filled("radius", &what, total * D, f64::NAN)?;
-    let mut darts: Vec<f64> = try_filled("radius", &what, total * D, f64::NAN)?;
-    let mut prio: Vec<u64> = try_filled("radius", &what, total, 0)?;
-    let mut state: Vec<u8> = try_filled("radius", &what, total, NONE)?;
-    let mut next: Vec<u8> = try_filled("radius", &what, total, NONE)?;
-    // The round a cell's point was placed in, plus one (0: no point).
-    let mut born: Vec<u8> = try_filled("radius", &what, total, 0)?;
-    let g = lay.g;
-    let per_slab = lay.inner.len();
-    // The uncovered sub-cells of every open cell, from the first masked round.
-    let mut mask: Vec<u64> = try_filled("radius", &what, total, 0)?;
-    let mut open: Vec<Vec<u32>> = Vec::new();
-    let mut undecided: Vec<Vec<Dart>> = Vec::new();
-    open.try_reserve_exact(g)
-        .map_err(|_| Error::param("radius", what()))?;
-    undecided
-        .try_reserve_exact(g)
-        .map_err(|_| Error::param("radius", what()))?;
-    for _ in 0..g {
-        let mut o: Vec<u32> = try_vec("radius", &what, per_slab)?;
-        o.extend(0..per_slab as u32);
-        open.push(o);
-        undecided.push(try_vec("radius", &what, per_slab)?);
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: AVX2 was detected at run time.
+        return unsafe { run_avx2::<D>(r, toroidal, seed, cancel) };
     }
-    // Nearest neighbour cells first, so coverage closes a cell sooner.
-    {
-        let stride = lay.stride;
-        let reach = lay.reach as isize;
-        let gap = |dl: isize| -> isize {
-            let mut rest = dl + (0..D).map(|b| reach * stride[b] as isize).sum::<isize>();
-            let mut s = 0;
-            for &st in &stride {
-                let o = rest / st as isize - reach;
-                rest %= st as isize;
-                s += (o.abs() - 1).max(0).pow(2);
-            }
-            s
-        };
-        lay.block.sort_by_key(|&dl| gap(dl));
-        lay.runs.sort_by_key(|&dl| gap(dl));
-    }
-    // The block by its offset along axis 0 (index offset + reach).
-    let mut block_rows: Vec<Vec<isize>> = vec![Vec::new(); 2 * lay.reach + 1];
-    {
-        let lift: isize = (0..D)
-            .map(|b| lay.reach as isize * lay.stride[b] as isize)
-            .sum();
-        for &dl in &lay.block {
-            block_rows[(dl + lift) as usize / lay.stride[0]].push(dl);
-        }
-    }
-    // Per padded slab, the cells (padded index) whose point the previous round
-    // placed, halo copies included.
-    let mut fresh_cells: Vec<Vec<u32>> = vec![Vec::new(); lay.p];
-    // Rivals of a dart are kept as bits over the block's runs when it has at most 128 cells.
-    let rival_bits = lay.runs.len() * lay.run_len <= 128;
-    let interior = lay.interior();
-    let interior_slabs = lay.reach..lay.reach + g;
-    let r2 = r * r;
-    let side = 1.0 / g as f64;
-    let q = subdivisions(D);
-    let sub = side / q as f64;
-    let slab = lay.slab;
-    let full = if q.pow(D as u32) == 64 {
-        u64::MAX
-    } else {
-        (1u64 << q.pow(D as u32)) - 1
-    };
-    let mut total_points = 0usize;
-    for round in 0..PARALLEL_MAX_ROUNDS {
-        cancel.check()?;
-        let key = seed.derive(Stream::Block, u64::from(round)).0;
-        let masked = round >= WHOLE_CELL_ROUNDS;
-        // Masks meet every point the first masked round, then the new ones.
-        let first_masked = round == WHOLE_CELL_ROUNDS;
-        let fresh = round as u8;
-        let any_points = total_points > 0;
-        let (pts_ref, born_ref, lay_ref) = (&pts, &born, &lay);
-        if masked && !first_masked {
-            // The points of the previous round meet the masks of the open
-            // cells within reach (each pair once, so every mask is the AND
-            // over all points, as if recomputed).
-            let (fresh_ref, rows_ref) = (&fresh_cells, &block_rows);
-            let reach = lay.reach;
-            let stride = lay.stride;
-            let p = lay.p;
-            mask[interior.clone()]
-                .par_chunks_mut(slab)
-                .enumerate()
-                .for_each(|(k, mk)| {
-                    if cancel.is_set() {
-                        return;
-                    }
-                    let kk = k + reach;
-                    let base = kk * stride[0];
-                    for (row, deltas) in rows_ref.iter().enumerate() {
-                        // A point in slab kk + reach - row reaches slab kk by this row.
-                        let src = kk + reach - row;
-                        for &n in &fresh_ref[src] {
-                            let n = n as usize;
-                            let pq = &pts_ref[n * D..n * D + D];
-                            for &dl in deltas {
-                                // A halo point's block may wrap past the padded
-                                // rows: such targets leave the slab or land in
-                                // the halo, and are skipped.
-                                let c = n as isize + dl;
-                                let off = c - base as isize;
-                                if off < 0 || off >= slab as isize {
-                                    continue;
-                                }
-                                let (c, off) = (c as usize, off as usize);
-                                if mk[off] == 0 || born_ref[c] != 0 {
-                                    continue;
-                                }
-                                let mut lo = [0.0f64; D];
-                                lo[0] = k as f64 * side;
-                                let mut inside = true;
-                                for b in 1..D {
-                                    let u = (off / stride[b]) % p;
-                                    inside &= u >= reach && u < reach + g;
-                                    lo[b] = (u as f64 - reach as f64) * side;
-                                }
-                                if inside {
-                                    mk[off] &= !covered_by(&lo, pq, sub, q, r2);
-                                }
-                            }
-                        }
-                    }
-                });
-            cancel.check()?;
-        }
-        // Darts: one per open cell, tested against the points.
-        let work: usize = open.iter().map(Vec::len).sum();
-        let min_len = (4096 * g / work.max(1)).max(1);
-        let thrown: usize = darts[interior.start * D..interior.end * D]
-            .par_chunks_mut(slab * D)
-            .zip(prio[interior.clone()].par_chunks_mut(slab))
-            .zip(state[interior.clone()].par_chunks_mut(slab))
-            .zip(mask[interior.clone()].par_chunks_mut(slab))
-            .zip(open.par_iter_mut())
-            .zip(undecided.par_iter_mut())
-            .enumerate()
-            .with_min_len(min_len)
-            .map(|(k, (((((dk, pk), sk), mk), ok), uk))| {
-                uk.clear();
-                if cancel.is_set() {
-                    return 0;
-                }
-                let base = (k + lay_ref.reach) * lay_ref.stride[0];
-                let mut thrown = 0usize;
-                ok.retain(|&j| {
-                    let (off, co) = lay_ref.inner[j as usize];
-                    let c = base + off;
-                    let mut cell = [0usize; D];
-                    cell[0] = k;
-                    for b in 1..D {
-                        cell[b] = co[b] as usize;
-                    }
-                    let mut lo = [0.0f64; D];
-                    for b in 0..D {
-                        lo[b] = cell[b] as f64 * side;
-                    }
-                    if first_masked {
-                        let mut m = full;
-                        for &dl in &lay_ref.block {
-                            let n = (c as isize + dl) as usize;
-                            if born_ref[n] == 0 {
-                                continue;
-                            }
-                            m &= !covered_by(&lo, &pts_ref[n * D..n * D + D], sub, q, r2);
-                            if m == 0 {
-                                break;
-                            }
-                        }
-                        mk[off] = m;
-                    }
-                    if masked && mk[off] == 0 {
-                        return false;
-                    }
-                    thrown += 1;
-                    let mut id = 0u64;
-                    for &v in &cell {
-                        id = id * g as u64 + v as u64;
-                    }
-                    let mut z = Draws::new(key, id);
-                    let mut x = [0.0f64; D];
-                    if masked {
-                        // A uniform sub-cell among the uncovered ones.
-                        let mut m = mk[off];
-                        let pick = ((z.next() as u128 * u128::from(m.count_ones())) >> 64) as u32;
-                        for _ in 0..pick {
-                            m &= m - 1;
-                        }
-                        let mut bit = m.trailing_zeros() as usize;
-                        for b in (0..D).rev() {
-                            let s = bit % q;
-                            bit /= q;
-                            x[b] = (lo[b] + (s as f64 + unit_f64(z.next())) * sub)
-                                .min(ONE_MINUS_EPSILON);
-                        }
-                    } else {
-                        for b in (0..D).rev() {
-                            x[b] = (lo[b] + unit_f64(z.next()) * side).min(ONE_MINUS_EPSILON);
-                        }
-                    }
-                    if any_points && conflicts(lay_ref, pts_ref, c, &x, r2) {
-                        return true;
-                    }
-                    dk[off * D..off * D + D].copy_from_slice(&x);
-                    // The high half random, the low half the cell: all distinct.
-                    pk[off] = (z.next() & !0xFFFF_FFFF) | id;
-                    sk[off] = UNDECIDED;
-                    uk.push(Dart {
-                        cell: j,
-                        rivals: [0; 2],
-                    });
-                    true
-                });
-                thrown
-            })
-            .sum();
-        cancel.check()?;
-        if thrown == 0 {
-            break;
-        }
-        if toroidal {
-            refresh_coords(&lay, &mut darts);
-            refresh(&lay, &mut prio);
-            refresh(&lay, &mut state);
-        }
-        // Resolution: Jacobi sweeps until every dart is accepted or not.
-        let mut first_sweep = true;
-        loop {
-            let (darts_ref, prio_ref, state_ref) = (&darts, &prio, &state);
-            let work: usize = undecided.iter().map(Vec::len).sum();
-            if work == 0 {
-                break;
-            }
-            let min_len = (4096 * g / work).max(1);
-            next[interior.clone()]
-                .par_chunks_mut(slab)
-                .zip(undecided.par_iter_mut())
-                .enumerate()
-                .with_min_len(min_len)
-                .for_each(|(k, (nk, uk))| {
-                    // A first sweep in 3D is long: poll per slab (the
-                    // verdicts left unwritten are never used).
-                    if cancel.is_set() {
-                        return;
-                    }
-                    let base = (k + lay_ref.reach) * lay_ref.stride[0];
-                    for dart in uk.iter_mut() {
-                        let off = lay_ref.inner[dart.cell as usize].0;
-                        let c = base + off;
-                        if !first_sweep && rival_bits {
-                            // Only the rivals found in the first sweep can
-                            // decide this dart (states only go from
-                            // undecided to accepted or none in a round).
-                            let mut verdict = ACCEPTED;
-                            'words: for w in 0..2 {
-                                let mut bits = dart.rivals[w];
-                                while bits != 0 {
-                                    let i = bits.trailing_zeros() as usize;
-                                    bits &= bits - 1;
-                                    let at = 64 * w + i;
-                                    let n = (c as isize
-                                        + lay_ref.runs[at / lay_ref.run_len]
-                                        + (at % lay_ref.run_len) as isize)
-                                        as usize;
-                                    match state_ref[n] {
-                                        ACCEPTED => {
-                                            verdict = NONE;
-                                            break 'words;
-                                        }
-                                        UNDECIDED => verdict = UNDECIDED,
-                                        _ => dart.rivals[w] &= !(1u64 << i),
-                                    }
-                                }
-                            }
-                            nk[off] = verdict;
-                            continue;
-                        }
-                        let x = &darts_ref[c * D..c * D + D];
-                        let pc = prio_ref[c];
-                        // Branch-free over the block, run by contiguous run: a
-                        // rival is a dart of lower priority within the
-                        // distance (a cell without a dart may hold a stale
-                        // one, masked by its state; the home cell has the
-                        // same priority, so it is never its own rival).
-                        let (mut hit_accepted, mut hit_undecided) = (false, false);
-                        let w = lay_ref.run_len;
-                        for (ri, &st) in lay_ref.runs.iter().enumerate() {
-                            let n0 = (c as isize + st) as usize;
-                            let states = &state_ref[n0..n0 + w];
-                            let prios = &prio_ref[n0..n0 + w];
-                            let ys = &darts_ref[n0 * D..(n0 + w) * D];
-                            let mut bits = 0u64;
-                            for t in 0..w {
-                                let sn = states[t];
-                                let mut d2 = 0.0;
-                                for b in 0..D {
-                                    let e = x[b] - ys[t * D + b];
-                                    d2 += e * e;
-                                }
-                                let rival = (sn != NONE) & (prios[t] < pc) & (d2 < r2);
-                                hit_accepted |= rival & (sn == ACCEPTED);
-                                let open_rival = rival & (sn == UNDECIDED);
-                                hit_undecided |= open_rival;
-                                bits |= u64::from(open_rival) << t;
-                            }
-                            if rival_bits && bits != 0 {
-                                let i = ri * w;
-                                dart.rivals[i / 64] |= bits << (i % 64);
-                                if i % 64 + w > 64 {
-                                    dart.rivals[i / 64 + 1] |= bits >> (64 - i % 64);
-                                }
-                            }
-                        }
-                        nk[off] = if hit_accepted {
-                            NONE
-                        } else if hit_undecided {
-                            UNDECIDED
-                        } else {
-                            ACCEPTED
-                        };
-                    }
-                });
-            // The verdicts become the state; the undecided stay listed.
-            let next_ref = &next;
-            state[interior.clone()]
-                .par_chunks_mut(slab)
-                .zip(undecided.par_iter_mut())
-                .enumerate()
-                .with_min_len(min_len)
-                .for_each(|(k, (sk, uk))| {
-                    let base = (k + lay_ref.reach) * lay_ref.stride[0];
-                    uk.retain(|dart| {
-                        let off = lay_ref.inner[dart.cell as usize].0;
-                        let v = next_ref[base + off];
-                        sk[off] = v;
-                        v == UNDECIDED
-                    });
-                });
-            if toroidal {
-                refresh(&lay, &mut state);
-            }
-            first_sweep = false;
-            cancel.check()?;
-        }
-        // Placement of the accepted darts; every dart state back to NONE.
-        let darts_ref = &darts;
-        let work: usize = open.iter().map(Vec::len).sum();
-        let min_len = (4096 * g / work.max(1)).max(1);
-        fresh_cells.iter_mut().for_each(Vec::clear);
-        let accepted: usize = pts[interior.start * D..interior.end * D]
-            .par_chunks_mut(slab * D)
-            .zip(born[interior.clone()].par_chunks_mut(slab))
-            .zip(state[interior.clone()].par_chunks_mut(slab))
-            .zip(open.par_iter_mut())
-            .zip(fresh_cells[interior_slabs.clone()].par_iter_mut())
-            .enumerate()
-            .with_min_len(min_len)
-            .map(|(k, ((((pk, bk), sk), ok), fk))| {
-                let base = (k + lay_ref.reach) * lay_ref.stride[0];
-                let mut placed = 0usize;
-                ok.retain(|&j| {
-                    let off = lay_ref.inner[j as usize].0;
-                    let c = base + off;
-                    let s = sk[off];
-                    sk[off] = NONE;
-                    if s == ACCEPTED {
-                        pk[off * D..off * D + D].copy_from_slice(&darts_ref[c * D..c * D + D]);
-                        bk[off] = fresh + 1;
-                        fk.push(c as u32);
-                        placed += 1;
-                        return false;
-                    }
-                    true
-                });
-                placed
-            })
-            .sum();
-        total_points += accepted;
-        if toroidal {
-            refresh_coords(&lay, &mut pts);
-            refresh(&lay, &mut born);
-            for &(dst, src, _) in &lay.halo {
-                if born[src as usize] == fresh + 1 {
-                    fresh_cells[dst as usize / slab].push(dst);
-                }
-            }
-        }
-        // Later rounds add little (slivers finer than the sub-cells): stop
-        // once a round adds under 1/STOP_FRACTION of the points.
-        if round >= WHOLE_CELL_ROUNDS && accepted * STOP_FRACTION < total_points {
-            break;
-        }
-    }
-    cancel.check()?;
-    let mut out: Vec<f64> = try_vec(
-        "radius",
-        &|| format!("{total_points} points in {D}D"),
-        total_points * D,
-    )?;
-    for k in 0..g {
-        let base = (k + lay.reach) * lay.stride[0];
-        for &(off, _) in &lay.inner {
-            let c = base + off;
-            if born[c] != 0 {
-                out.extend_from_slice(&pts[c * D..c * D + D]);
-            }
-        }
-    }
-    Ok(out)
+    run_portable::<D>(r, toroidal, seed, cancel)
+}
+
+/// [`run`] compiled for AVX2 (no FMA, so the same arithmetic).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn run_avx2<const D: usize>(
+    r: f64,
+    toroidal: bool,
+    seed: Seed,
+    cancel: Cancel<'_>,
+) -> Result<Vec<f64>, Error> {
+    run_body!(r, toroidal, seed, cancel)
+}
+
+/// [`run`] for any target.
+fn run_portable<const D: usize>(
+    r: f64,
+    toroidal: bool,
+    seed: Seed,
+    cancel: Cancel<'_>,
+) -> Result<Vec<f64>, Error> {
+    run_body!(r, toroidal, seed, cancel)
 }
 
 /// The full-grid implementation this module had before per-slab open lists
@@ -1091,6 +1190,40 @@ fn run_reference<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The buffer-free corner bits equal the buffered ones on random inputs.
+    #[test]
+    fn corner_bits_match_the_buffered_sums() {
+        fn same<const D: usize>(seed: u64) {
+            let q = subdivisions(D);
+            let mut z = Draws::new(seed, D as u64);
+            for _ in 0..2000 {
+                let mut far = [[0.0f64; 8]; D];
+                for row in far.iter_mut() {
+                    for f in row.iter_mut().take(q) {
+                        *f = unit_f64(z.next()) * 0.7;
+                    }
+                }
+                // Some thresholds equal to a sum, to test the strict compare.
+                let r2 = if z.next() % 4 == 0 {
+                    far.iter().map(|row| row[1 % q]).fold(0.0, |a, v| a + v)
+                } else {
+                    unit_f64(z.next()) * D as f64 * 0.7
+                };
+                assert_eq!(
+                    corner_bits(&far, q, r2),
+                    corner_bits_reference(&far, q, r2),
+                    "dim {D} seed {seed}"
+                );
+            }
+        }
+        for seed in 0..4 {
+            same::<1>(seed);
+            same::<2>(seed);
+            same::<3>(seed);
+            same::<4>(seed);
+        }
+    }
 
     /// The per-slab open lists give the full-grid scan's output bit for bit.
     #[test]
