@@ -1205,7 +1205,7 @@ mod tests {
                     }
                 }
                 // Some thresholds equal to a sum, to test the strict compare.
-                let r2 = if z.next() % 4 == 0 {
+                let r2 = if z.next().is_multiple_of(4) {
                     far.iter().map(|row| row[1 % q]).fold(0.0, |a, v| a + v)
                 } else {
                     unit_f64(z.next()) * D as f64 * 0.7
