@@ -425,6 +425,36 @@ fn corner_bits_reference<const D: usize>(far: &[[f64; 8]; D], q: usize, r2: f64)
     covered
 }
 
+/// The rivals of a dart at `x` of priority `pc` among the cells of one run of
+/// the block (their states, priorities and darts): the bits of the undecided
+/// ones and whether an accepted one is among them. Branch-free: a rival is
+/// a dart of lower priority within the distance (a cell without a dart may
+/// hold a stale one, masked by its state; the home cell has the same
+/// priority, so it is never its own rival).
+#[inline(always)]
+fn run_rivals<const D: usize>(
+    states: &[u8],
+    prios: &[u64],
+    ys: &[f64],
+    x: &[f64],
+    pc: u64,
+    r2: f64,
+) -> (u64, bool) {
+    let mut bits = 0u64;
+    let mut hit_accepted = false;
+    for (t, ((&sn, &pn), y)) in states.iter().zip(prios).zip(ys.chunks_exact(D)).enumerate() {
+        let mut d2 = 0.0;
+        for b in 0..D {
+            let e = x[b] - y[b];
+            d2 += e * e;
+        }
+        let rival = (sn != NONE) & (pn < pc) & (d2 < r2);
+        hit_accepted |= rival & (sn == ACCEPTED);
+        bits |= u64::from(rival & (sn == UNDECIDED)) << t;
+    }
+    (bits, hit_accepted)
+}
+
 /// One undecided dart of a slab: its cell's index in [`Layout::inner`] and,
 /// after the first sweep of a round, its rivals: the bits (run by run of
 /// [`Layout::runs`]) of the block cells holding a dart of lower priority
@@ -783,23 +813,29 @@ macro_rules! run_body {
                             let w = lay_ref.run_len;
                             for (ri, &st) in lay_ref.runs.iter().enumerate() {
                                 let n0 = (c as isize + st) as usize;
-                                let states = &state_ref[n0..n0 + w];
-                                let prios = &prio_ref[n0..n0 + w];
-                                let ys = &darts_ref[n0 * D..(n0 + w) * D];
-                                let mut bits = 0u64;
-                                for t in 0..w {
-                                    let sn = states[t];
-                                    let mut d2 = 0.0;
-                                    for b in 0..D {
-                                        let e = x[b] - ys[t * D + b];
-                                        d2 += e * e;
-                                    }
-                                    let rival = (sn != NONE) & (prios[t] < pc) & (d2 < r2);
-                                    hit_accepted |= rival & (sn == ACCEPTED);
-                                    let open_rival = rival & (sn == UNDECIDED);
-                                    hit_undecided |= open_rival;
-                                    bits |= u64::from(open_rival) << t;
-                                }
+                                // The usual run of 5 cells (reach 2) with a
+                                // constant length, which unrolls.
+                                let (bits, acc) = if w == 5 {
+                                    run_rivals::<D>(
+                                        &state_ref[n0..n0 + 5],
+                                        &prio_ref[n0..n0 + 5],
+                                        &darts_ref[n0 * D..(n0 + 5) * D],
+                                        x,
+                                        pc,
+                                        r2,
+                                    )
+                                } else {
+                                    run_rivals::<D>(
+                                        &state_ref[n0..n0 + w],
+                                        &prio_ref[n0..n0 + w],
+                                        &darts_ref[n0 * D..(n0 + w) * D],
+                                        x,
+                                        pc,
+                                        r2,
+                                    )
+                                };
+                                hit_accepted |= acc;
+                                hit_undecided |= bits != 0;
                                 if rival_bits && bits != 0 {
                                     let i = ri * w;
                                     dart.rivals[i / 64] |= bits << (i % 64);
