@@ -1261,12 +1261,19 @@ mod tests {
         }
     }
 
-    /// The per-slab open lists give the full-grid scan's output bit for bit.
+    /// The per-slab open lists give the full-grid scan's output bit for bit,
+    /// in the AVX2 and the portable build.
     #[test]
     fn open_lists_match_the_full_grid_scan() {
         fn same<const D: usize>(r: f64, toroidal: bool, seed: u64) {
             let a = run::<D>(r, toroidal, Seed(seed), Cancel::NEVER).unwrap();
             let b = run_reference::<D>(r, toroidal, Seed(seed), Cancel::NEVER).unwrap();
+            // The portable build (the dispatch takes AVX2 where the CPU has it).
+            let c = run_portable::<D>(r, toroidal, Seed(seed), Cancel::NEVER).unwrap();
+            assert!(
+                a.len() == c.len() && a.iter().zip(&c).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "portable: dim {D} r {r} toroidal {toroidal} seed {seed}"
+            );
             assert_eq!(
                 a.len(),
                 b.len(),
