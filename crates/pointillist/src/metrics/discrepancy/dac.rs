@@ -42,6 +42,17 @@ pub(crate) struct Term {
     pub psi: Vec<f64>,
 }
 
+macro_rules! wide_dispatch {
+    ($ctx:expr, $imp:path, $wide:path, ($($arg:expr),*)) => {{
+        #[cfg(target_arch = "x86_64")]
+        if $ctx.wide {
+            // SAFETY: AVX2 was detected at run time (`Ctx::wide`).
+            return unsafe { $wide($($arg),*) };
+        }
+        $imp($($arg),*)
+    }};
+}
+
 /// The problem: per-axis rank (position in the total order) and terms.
 struct Ctx<'a> {
     rank: &'a [Vec<u32>],
@@ -323,7 +334,7 @@ fn last_two(ctx: &Ctx<'_>, items: &[Item], k: usize) -> Dd {
         })
         .collect();
     let mut tmp = s.clone();
-    merge_pairs(ctx, &mut s, &mut tmp, k + 1)
+    merge_pairs(ctx, &mut s, &mut tmp, k + 1, true)
 }
 
 /// A point of [`last_two`]: its weight times the axis-k factors, its
@@ -341,10 +352,13 @@ struct Q {
 /// Leaves of [`merge_pairs`] summed directly.
 const LEAF_MERGE: usize = 64;
 
-fn merge_pairs(ctx: &Ctx<'_>, s: &mut [Q], tmp: &mut [Q], k1: usize) -> Dd {
+/// The cross pairs of the block `s` (in the order of axis k) and its sort
+/// on axis k + 1, into `tmp` if `into_tmp`, else into `s` (the halves
+/// sort into the other buffer, so no level copies back).
+fn merge_pairs(ctx: &Ctx<'_>, s: &mut [Q], tmp: &mut [Q], k1: usize, into_tmp: bool) -> Dd {
     let m = s.len();
     if m <= LEAF_MERGE {
-        return leaf_merge(ctx, s, tmp, k1);
+        return leaf_merge(ctx, s, tmp, k1, into_tmp);
     }
     let mid = m / 2;
     let (left, right) = {
@@ -352,16 +366,32 @@ fn merge_pairs(ctx: &Ctx<'_>, s: &mut [Q], tmp: &mut [Q], k1: usize) -> Dd {
         let (tl, tr) = tmp.split_at_mut(mid);
         if m > PAR_MIN {
             rayon::join(
-                || merge_pairs(ctx, sl, tl, k1),
-                || merge_pairs(ctx, sr, tr, k1),
+                || merge_pairs(ctx, sl, tl, k1, !into_tmp),
+                || merge_pairs(ctx, sr, tr, k1, !into_tmp),
             )
         } else {
-            (merge_pairs(ctx, sl, tl, k1), merge_pairs(ctx, sr, tr, k1))
+            (
+                merge_pairs(ctx, sl, tl, k1, !into_tmp),
+                merge_pairs(ctx, sr, tr, k1, !into_tmp),
+            )
         }
     };
-    let acc = merge(s, tmp, mid);
-    s.copy_from_slice(tmp);
+    let acc = if into_tmp {
+        merge_in(ctx, s, tmp, mid)
+    } else {
+        merge_in(ctx, tmp, s, mid)
+    };
     left + right + acc
+}
+
+fn merge_in(ctx: &Ctx<'_>, src: &[Q], dst: &mut [Q], mid: usize) -> Dd {
+    wide_dispatch!(ctx, merge, merge_avx2, (src, dst, mid))
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn merge_avx2(s: &[Q], tmp: &mut [Q], mid: usize) -> Dd {
+    merge(s, tmp, mid)
 }
 
 /// Merges the sorted halves `s[..mid]`, `s[mid..]` on the rank of axis
@@ -468,17 +498,6 @@ fn pick(c: bool, x: f64, y: f64) -> f64 {
     f64::from_bits((x.to_bits() & m) | (y.to_bits() & !m))
 }
 
-macro_rules! wide_dispatch {
-    ($ctx:expr, $imp:path, $wide:path, ($($arg:expr),*)) => {{
-        #[cfg(target_arch = "x86_64")]
-        if $ctx.wide {
-            // SAFETY: AVX2 was detected at run time (`Ctx::wide`).
-            return unsafe { $wide($($arg),*) };
-        }
-        $imp($($arg),*)
-    }};
-}
-
 fn leaf_mono(ctx: &Ctx<'_>, items: &[u32]) -> Dd {
     wide_dispatch!(ctx, leaf_mono_imp, leaf_mono_avx2, (ctx, items))
 }
@@ -542,36 +561,37 @@ fn leaf_bi_imp(ctx: &Ctx<'_>, items: &[Item], k: usize) -> Dd {
     acc
 }
 
-fn leaf_merge(ctx: &Ctx<'_>, s: &mut [Q], tmp: &mut [Q], k1: usize) -> Dd {
+fn leaf_merge(ctx: &Ctx<'_>, s: &mut [Q], tmp: &mut [Q], k1: usize, into_tmp: bool) -> Dd {
     if ctx.min[k1] {
         wide_dispatch!(
             ctx,
             leaf_merge_imp::<true>,
             leaf_merge_avx2::<true>,
-            (s, tmp)
+            (s, tmp, into_tmp)
         )
     } else {
         wide_dispatch!(
             ctx,
             leaf_merge_imp::<false>,
             leaf_merge_avx2::<false>,
-            (s, tmp)
+            (s, tmp, into_tmp)
         )
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn leaf_merge_avx2<const MIN: bool>(s: &mut [Q], tmp: &mut [Q]) -> Dd {
-    leaf_merge_imp::<MIN>(s, tmp)
+unsafe fn leaf_merge_avx2<const MIN: bool>(s: &mut [Q], tmp: &mut [Q], into_tmp: bool) -> Dd {
+    leaf_merge_imp::<MIN>(s, tmp, into_tmp)
 }
 
 /// The cross pairs of a small block of [`merge_pairs`] directly (in the
 /// order of axis k, so the earlier point of a pair is the lower there),
-/// then sorts the block on axis k + 1 by the counts the pairs' comparisons give.
+/// then sorts the block on axis k + 1 (into `tmp`, and back into `s` unless
+/// `into_tmp`) by the counts the pairs' comparisons give.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // Six arrays in lockstep, two offsets: indices read clearer.
-fn leaf_merge_imp<const MIN: bool>(s: &mut [Q], tmp: &mut [Q]) -> Dd {
+fn leaf_merge_imp<const MIN: bool>(s: &mut [Q], tmp: &mut [Q], into_tmp: bool) -> Dd {
     let m = s.len();
     let mut r2 = [0.0f64; LEAF_MERGE];
     let mut col = [0.0f64; LEAF_MERGE];
@@ -612,7 +632,9 @@ fn leaf_merge_imp<const MIN: bool>(s: &mut [Q], tmp: &mut [Q]) -> Dd {
     for (p, e) in s.iter().enumerate() {
         tmp[below[p] as usize] = *e;
     }
-    s.copy_from_slice(&tmp[..m]);
+    if !into_tmp {
+        s.copy_from_slice(&tmp[..m]);
+    }
     acc
 }
 
