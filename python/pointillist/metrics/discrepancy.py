@@ -222,10 +222,12 @@ def star_bracket(
     reference plus a byte of counts, ``4d + 8`` per box; ``max_kept`` ≤
     ``MAX_KEPT`` = 2^27, 512 MiB), then depth first against a threshold
     ``u`` lowered pass by pass: each pass that finishes certifies
-    ``D* ≤ u`` and holds only its stack, so memory no longer ends the
-    refinement; the pass that would overrun the budget ends it.
+    ``D* ≤ u`` and holds only its stack (each stack, one per thread, is
+    held to ``max_kept`` words too), so the cover's memory no longer ends
+    the refinement; the pass that would overrun the budget ends it.
     ``stopped`` says why: ``"closed"`` (upper = lower + 1e-12),
-    ``"splits"`` (budget spent), ``"memory"`` (the allocator refused), or
+    ``"splits"`` (budget spent), ``"memory"`` (the allocator refused, or
+    a depth-first stack would hold more than ``max_kept`` words), or
     ``"resolution"`` (the boxes left can no longer be halved in floating
     point; their brackets are the bound). The default budget is 2^22
     splits, fewer where a split costs more: ``2^35 / (512 d + n)``, at

@@ -195,7 +195,8 @@ impl PoissonDisk {
         self.fill_with(r, Cancel::NEVER)
     }
 
-    /// As [`PoissonDisk::fill`], polling `cancel` every 4096 candidates.
+    /// As [`PoissonDisk::fill`], polling `cancel` every 4096 bases and
+    /// every 2^16 candidates of a base.
     ///
     /// # Errors
     /// As [`PoissonDisk::fill`], and [`Error::Cancelled`].
@@ -450,6 +451,10 @@ impl Grid {
 /// Outer-loop rounds between cancellation polls.
 const POLL: u32 = 4096;
 
+/// Candidates of one base between cancellation polls (Bridson's k is
+/// unbounded: `candidates` up to 2^32 − 1 would run one base for minutes).
+const CANDIDATE_POLL: u32 = 1 << 16;
+
 /// Bridson in any dimension but 2 (the plane has [`bridson_2d`]).
 fn bridson(g: &mut Grid, rng: &mut Pcg64Mcg, k: u32, cancel: Cancel<'_>) -> Result<(), Error> {
     let d = g.dim;
@@ -469,7 +474,11 @@ fn bridson(g: &mut Grid, rng: &mut Pcg64Mcg, k: u32, cancel: Cancel<'_>) -> Resu
         let a = next_below(rng, active.len() as u64) as usize;
         let base = active[a];
         let mut placed = false;
-        for _ in 0..k {
+        for t in 0..k {
+            // A base of a huge k would otherwise run unpolled.
+            if t % CANDIDATE_POLL == CANDIDATE_POLL - 1 {
+                cancel.check()?;
+            }
             // Uniform in the annulus [r, 2r]: for d ≤ 3 by rejection from the
             // cube [−2r, 2r]^d (acceptance 0.59 in 2D, 0.46 in 3D; at most 64
             // tries), otherwise a uniform direction and a radius ∝ s^{d−1}.
@@ -606,6 +615,9 @@ fn bridson_2d_portable(g: &mut Grid, state: u128, k: u32, cancel: Cancel<'_>) ->
         let mut len = 0usize;
         let mut placed = false;
         for t in 0..k {
+            if t % CANDIDATE_POLL == CANDIDATE_POLL - 1 {
+                cancel.check()?;
+            }
             let (dx, dy) = rng.next_offset();
             let (mut x, mut y) = (bx + dx, by + dy);
             let ok = if len > 0 {

@@ -126,7 +126,7 @@ fn bracketing_depth_first_passes_hold_and_close() {
                 let data = random(n, d, 100 + seed + 7 * d as u64, bits);
                 let v = view(&data, d);
                 let exact = star_exact(v, 1e12).unwrap();
-                for kept in [1usize << 25, 2000, 200] {
+                for kept in [1usize << 25, 2000] {
                     let (up, splits, why) =
                         star_upper_bound_bracketing(v, exact, 1 << 20, kept, Cancel::NEVER)
                             .unwrap();
@@ -139,6 +139,10 @@ fn bracketing_depth_first_passes_hold_and_close() {
                         "{why} after {splits}"
                     );
                 }
+                // Stacks over a tiny cap end the passes: a valid bound, stopped on memory.
+                let (up, _, why) =
+                    star_upper_bound_bracketing(v, exact, 1 << 20, 40, Cancel::NEVER).unwrap();
+                assert!(up >= exact && why == "memory", "{up} {exact} {why}");
                 // A lower floor than D*: the bound still holds when the budget ends.
                 let (up, splits, why) =
                     star_upper_bound_bracketing(v, 0.5 * exact, 5000, 300, Cancel::NEVER).unwrap();

@@ -40,7 +40,9 @@ pub struct BracketOptions {
     pub iterations: u32,
     /// Restarts, half on each side of the local discrepancy (default 8).
     pub restarts: u32,
-    /// Box splits of the upper bound (default 2^22, at most [`MAX_SPLITS`]).
+    /// Box splits of the upper bound (default 2^22, at most [`MAX_SPLITS`];
+    /// the Python binding's default is [`default_max_splits`]`(n, d)`,
+    /// fewer in high dimension).
     pub max_splits: usize,
     /// Memory of the best-first cover in 4-byte words (default 2^25, 128 MiB).
     pub max_kept: usize,
@@ -74,7 +76,8 @@ pub struct StarBracket {
     /// Box splits the upper bound took.
     pub splits: usize,
     /// Why the refinement stopped: `"closed"` (gap 0), `"splits"` (budget
-    /// spent), `"memory"` (the allocator refused) or `"resolution"` (the
+    /// spent), `"memory"` (the allocator refused, or a depth-first stack
+    /// would hold more than `max_kept` words) or `"resolution"` (the
     /// boxes left can no longer be halved in floating point).
     pub stopped: &'static str,
     /// Which search gave `lower`: `"snapping"` (the improved threshold
@@ -530,16 +533,20 @@ fn deepen(
     u: f64,
     floor: f64,
     budget: usize,
+    stack_cap: usize,
     inv: f64,
     cancel: Cancel<'_>,
-) -> Result<Option<(f64, usize)>, Error> {
+) -> Result<Pass, Error> {
     use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering as AO};
     let used = AtomicUsize::new(0);
     let over = AtomicBool::new(false);
+    let full = AtomicBool::new(false);
     let stopped = AtomicBool::new(false);
     let per_box = |root: &Box_| -> (f64, usize) {
         let mut worst = f64::NEG_INFINITY;
         let mut stack: Vec<Box_> = Vec::new();
+        // Bytes of point references on the stack, held to `stack_cap`.
+        let held = std::cell::Cell::new(0usize);
         let mut local = 0usize;
         let mut total = 0usize;
         let sc = std::cell::RefCell::new(Scratch::default());
@@ -552,10 +559,16 @@ fn deepen(
                 Some(children) => {
                     for (bound, child) in children {
                         match child {
-                            Some(child) => stack.push(child),
+                            Some(child) => {
+                                held.set(held.get() + child.ref_bytes());
+                                stack.push(child);
+                            }
                             None if bound > floor => *worst = worst.max(bound),
                             None => {}
                         }
+                    }
+                    if held.get() > stack_cap {
+                        full.store(true, AO::Relaxed);
                     }
                     true
                 }
@@ -576,10 +589,11 @@ fn deepen(
                     }
                 }
             }
-            !(over.load(AO::Relaxed) || stopped.load(AO::Relaxed))
+            !(over.load(AO::Relaxed) || full.load(AO::Relaxed) || stopped.load(AO::Relaxed))
         };
         if step(root, &mut stack, &mut worst) {
             while let Some(bx) = stack.pop() {
+                held.set(held.get() - bx.ref_bytes());
                 if !step(&bx, &mut stack, &mut worst) {
                     break;
                 }
@@ -598,15 +612,30 @@ fn deepen(
         .map(|b| per_box(b))
         .reduce(|| (f64::NEG_INFINITY, 0), |x, y| (x.0.max(y.0), x.1 + y.1));
     cancel.check()?;
+    // A stack over its cap (deterministic: each root's walk is sequential)
+    // ends the pass even where the budget would also have run out.
+    if full.load(AO::Relaxed) {
+        return Ok(Pass::Memory);
+    }
     if over.load(AO::Relaxed) || total > budget {
-        return Ok(None);
+        return Ok(Pass::Budget);
     }
     // Boxes already at or under u keep their own brackets.
     let kept = live
         .iter()
         .filter(|b| b.bound <= u)
         .fold(worst, |w, b| w.max(b.bound));
-    Ok(Some((kept, total)))
+    Ok(Pass::Done(kept, total))
+}
+
+/// How a depth-first pass ended.
+enum Pass {
+    /// Certified: the largest leaf bracket, and the splits taken.
+    Done(f64, usize),
+    /// More splits needed than the budget left.
+    Budget,
+    /// A stack held more than its cap of point references.
+    Memory,
 }
 
 /// An upper bound by adaptive bracketing, dropping boxes under `lower`;
@@ -622,7 +651,8 @@ fn deepen(
 /// holds only its stack), `u` lowered towards the floor by the gap the
 /// remaining budget is predicted to reach (pass cost ∝ gap^−e, `e` fitted
 /// from the passes so far, `d` at first). A pass that would exceed the
-/// budget stops the refinement at the last certified `u`.
+/// budget stops the refinement at the last certified `u`, as does a pass
+/// whose stack (on any thread) would hold more than `max_kept` words.
 ///
 /// # Errors
 /// Bad points, [`Error::Cancelled`].
@@ -719,6 +749,9 @@ pub fn star_upper_bound_bracketing(
         .map_or(floor, |t| t.bound.max(floor))
         .max(refused)
         .max(fixed);
+    if stopped == "memory" && refused == f64::NEG_INFINITY && splits == max_splits {
+        stopped = "splits"; // the cover was full when the budget ran out
+    }
     if stopped == "memory" && refused == f64::NEG_INFINITY && splits < max_splits {
         let live = heap.into_vec();
         // The last pass: (gap reached, splits it took); the best-first
@@ -736,9 +769,16 @@ pub fn star_upper_bound_bracketing(
             let ratio = (last.1 as f64 / want).powf(1.0 / expo).clamp(0.05, 0.9);
             let gap = (upper - floor) * ratio;
             let u = if gap <= CLOSE_GAP { floor } else { floor + gap };
-            let Some((worst, used)) = deepen(&c, &live, u, floor, left, inv, cancel)? else {
-                splits = max_splits;
-                break;
+            let (worst, used) = match deepen(&c, &live, u, floor, left, cap, inv, cancel)? {
+                Pass::Done(worst, used) => (worst, used),
+                Pass::Budget => {
+                    splits = max_splits;
+                    break;
+                }
+                Pass::Memory => {
+                    stopped = "memory";
+                    break;
+                }
             };
             splits += used;
             let reached = worst.max(floor).max(fixed);
@@ -763,8 +803,6 @@ pub fn star_upper_bound_bracketing(
     }
     if stopped == "closed" && fixed > floor {
         stopped = "resolution";
-    } else if stopped == "memory" && refused == f64::NEG_INFINITY {
-        stopped = "splits"; // the cover was full when the budget ran out
     }
     Ok((upper.min(1.0).max(lower), splits, stopped))
 }
