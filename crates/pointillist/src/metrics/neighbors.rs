@@ -934,6 +934,10 @@ impl KdTree {
                 if want_w {
                     w.reserve(room);
                 }
+                // The lengths kept in registers over the leaf (written back
+                // below), so each store's address waits only on an add.
+                let (d2p, wp) = (d2.as_mut_ptr(), w.as_mut_ptr());
+                let (mut d2n, mut wn) = (d2.len(), w.len());
                 while near != 0 {
                     let l = near.trailing_zeros() as usize;
                     near &= near - 1;
@@ -986,27 +990,25 @@ impl KdTree {
                         }
                         let bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(bits, acc, reach);
                         let cnt = bits.count_ones() as usize;
-                        let at = d2.len();
-                        debug_assert!(at + LANES <= d2.capacity());
-                        _mm512_storeu_pd(
-                            d2.as_mut_ptr().add(at),
-                            _mm512_maskz_compress_pd(bits, acc),
-                        );
+                        debug_assert!(d2n + LANES <= d2.capacity());
                         // SAFETY: the leaf's stores were reserved (at most
                         // one per point and leaf block, each advancing the
-                        // length by at most LANES) and the first `cnt` written.
-                        d2.set_len(at + cnt);
+                        // length by at most LANES).
+                        _mm512_storeu_pd(d2p.add(d2n), _mm512_maskz_compress_pd(bits, acc));
+                        d2n += cnt;
                         if want_w {
-                            let at = w.len();
-                            debug_assert!(at + LANES <= w.capacity());
-                            _mm512_storeu_pd(
-                                w.as_mut_ptr().add(at),
-                                _mm512_maskz_compress_pd(bits, e),
-                            );
+                            debug_assert!(wn + LANES <= w.capacity());
                             // SAFETY: as for `d2`.
-                            w.set_len(at + cnt);
+                            _mm512_storeu_pd(wp.add(wn), _mm512_maskz_compress_pd(bits, e));
+                            wn += cnt;
                         }
                     }
+                }
+                // SAFETY: within the reserved room, and the first `d2n`
+                // (`wn`) values written.
+                d2.set_len(d2n);
+                if want_w {
+                    w.set_len(wn);
                 }
             }
         }

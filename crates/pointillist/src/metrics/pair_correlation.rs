@@ -584,6 +584,8 @@ struct FineBins {
     /// Distances nearer a window edge than this are placed as the exact
     /// path places them (far above the rounding of either).
     margin: f64,
+    /// The fine bin width (`centre[j] = (r0 + j·h) + h/2`).
+    h: f64,
     inv_h: f64,
     inv_sigma: f64,
     count: usize,
@@ -617,6 +619,7 @@ impl FineBins {
             width,
             bins,
             margin: 1e-12 * (cfg.r_min + reach + width),
+            h,
             inv_h: 1.0 / h,
             inv_sigma: 1.0 / sigma,
             count,
@@ -734,6 +737,7 @@ impl FineBins {
         let one = _mm512_set1_pd(1.0);
         let r0 = _mm512_set1_pd(self.r0);
         let inv_h = _mm512_set1_pd(self.inv_h);
+        let (h, half_h) = (_mm512_set1_pd(self.h), _mm512_set1_pd(0.5 * self.h));
         let inv_sigma = _mm512_set1_pd(self.inv_sigma);
         let top = _mm512_set1_pd((self.count - 1) as f64);
         let tau = _mm512_set1_pd(TAU);
@@ -754,7 +758,11 @@ impl FineBins {
             // `((x / h) as usize).min(count − 1)`, clamped at 0 for the lanes outside.
             let jf = _mm512_min_pd(_mm512_max_pd(_mm512_mul_pd(x, inv_h), zero), top);
             let j = _mm512_cvttpd_epi32(jf);
-            let centre = _mm512_i32gather_pd::<8>(j, self.centre.as_ptr());
+            // `centre[j]` as `new` forms it, `(r0 + j·h) + h/2`: no gather.
+            let centre = _mm512_add_pd(
+                _mm512_add_pd(r0, _mm512_mul_pd(_mm512_cvtepi32_pd(j), h)),
+                half_h,
+            );
             let tl = _mm512_i32gather_pd::<8>(j, self.tlo.as_ptr());
             let th = _mm512_i32gather_pd::<8>(j, self.thi.as_ptr());
             let t = _mm512_mul_pd(_mm512_sub_pd(d, centre), inv_sigma);
