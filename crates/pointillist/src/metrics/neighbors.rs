@@ -866,16 +866,19 @@ impl KdTree {
             }
             // Per axis the gap from the box: |x − c| (round the circle when
             // T) less the half-width, at least 0.
+            // Two sums (even and odd axes) halve the chain the prune
+            // branch waits on; the bound's rounding is as small either way.
             let b = &self.boxes32[2 * D * c as usize..2 * D * (c as usize + 1)];
-            let mut acc = zero32;
+            let mut acc = [zero32; 2];
             for k in 0..D {
                 let mut u = _mm512_abs_ps(_mm512_sub_ps(xq[k], _mm512_set1_ps(b[k])));
                 if T {
                     u = _mm512_min_ps(u, _mm512_sub_ps(one32, u));
                 }
                 let g = _mm512_max_ps(_mm512_sub_ps(u, _mm512_set1_ps(b[D + k])), zero32);
-                acc = _mm512_fmadd_ps(g, g, acc);
+                acc[k & 1] = _mm512_fmadd_ps(g, g, acc[k & 1]);
             }
+            let acc = _mm512_add_ps(acc[0], acc[1]);
             let near = _mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(lanes, acc, lim32);
             if near == 0 {
                 continue;
