@@ -866,16 +866,19 @@ impl KdTree {
             }
             // Per axis the gap from the box: |x − c| (round the circle when
             // T) less the half-width, at least 0.
+            // Two sums (even and odd axes) halve the chain the prune
+            // branch waits on; the bound's rounding is as small either way.
             let b = &self.boxes32[2 * D * c as usize..2 * D * (c as usize + 1)];
-            let mut acc = zero32;
+            let mut acc = [zero32; 2];
             for k in 0..D {
                 let mut u = _mm512_abs_ps(_mm512_sub_ps(xq[k], _mm512_set1_ps(b[k])));
                 if T {
                     u = _mm512_min_ps(u, _mm512_sub_ps(one32, u));
                 }
                 let g = _mm512_max_ps(_mm512_sub_ps(u, _mm512_set1_ps(b[D + k])), zero32);
-                acc = _mm512_fmadd_ps(g, g, acc);
+                acc[k & 1] = _mm512_fmadd_ps(g, g, acc[k & 1]);
             }
+            let acc = _mm512_add_ps(acc[0], acc[1]);
             let near = _mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(lanes, acc, lim32);
             if near == 0 {
                 continue;
@@ -934,6 +937,10 @@ impl KdTree {
                 if want_w {
                     w.reserve(room);
                 }
+                // The lengths kept in registers over the leaf (written back
+                // below), so each store's address waits only on an add.
+                let (d2p, wp) = (d2.as_mut_ptr(), w.as_mut_ptr());
+                let (mut d2n, mut wn) = (d2.len(), w.len());
                 while near != 0 {
                     let l = near.trailing_zeros() as usize;
                     near &= near - 1;
@@ -986,27 +993,25 @@ impl KdTree {
                         }
                         let bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(bits, acc, reach);
                         let cnt = bits.count_ones() as usize;
-                        let at = d2.len();
-                        debug_assert!(at + LANES <= d2.capacity());
-                        _mm512_storeu_pd(
-                            d2.as_mut_ptr().add(at),
-                            _mm512_maskz_compress_pd(bits, acc),
-                        );
+                        debug_assert!(d2n + LANES <= d2.capacity());
                         // SAFETY: the leaf's stores were reserved (at most
                         // one per point and leaf block, each advancing the
-                        // length by at most LANES) and the first `cnt` written.
-                        d2.set_len(at + cnt);
+                        // length by at most LANES).
+                        _mm512_storeu_pd(d2p.add(d2n), _mm512_maskz_compress_pd(bits, acc));
+                        d2n += cnt;
                         if want_w {
-                            let at = w.len();
-                            debug_assert!(at + LANES <= w.capacity());
-                            _mm512_storeu_pd(
-                                w.as_mut_ptr().add(at),
-                                _mm512_maskz_compress_pd(bits, e),
-                            );
+                            debug_assert!(wn + LANES <= w.capacity());
                             // SAFETY: as for `d2`.
-                            w.set_len(at + cnt);
+                            _mm512_storeu_pd(wp.add(wn), _mm512_maskz_compress_pd(bits, e));
+                            wn += cnt;
                         }
                     }
+                }
+                // SAFETY: within the reserved room, and the first `d2n`
+                // (`wn`) values written.
+                d2.set_len(d2n);
+                if want_w {
+                    w.set_len(wn);
                 }
             }
         }
