@@ -768,15 +768,19 @@ impl KdTree {
         out: &mut [PairBuf; 2],
     ) {
         debug_assert!((1..=2).contains(&blocks.len()));
+        // The vector walk has no edge products on the torus (they are a
+        // cube's): such a call takes the walk below, which has them.
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx512f")
+        if !(toroidal && want_w)
+            && std::arch::is_x86_feature_detected!("avx512f")
             && std::arch::is_x86_feature_detected!("fma")
         {
             macro_rules! go {
-                ($d:literal, $t:literal) => {
+                ($d:literal, $t:literal) => {{
                     // SAFETY: AVX-512 F and FMA were detected at run time just above.
-                    unsafe { self.pair_d2_avx512::<$d, $t>(blocks, reach2, want_w, out) }
-                };
+                    unsafe { self.pair_d2_avx512::<$d, $t>(blocks, reach2, want_w, out) };
+                    return;
+                }};
             }
             match (self.dim, toroidal) {
                 (4, false) => go!(4, false),
@@ -789,9 +793,8 @@ impl KdTree {
                 (6, true) => go!(6, true),
                 (7, true) => go!(7, true),
                 (8, true) => go!(8, true),
-                _ => unreachable!("the k-d tree serves 4..=8 dimensions"),
+                _ => {} // not a k-d tree dimension: the portable walk below
             }
-            return;
         }
         for (blk, o) in blocks.iter().zip(out.iter_mut()) {
             let PairBuf { d2, w } = o;

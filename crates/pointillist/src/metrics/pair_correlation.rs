@@ -363,6 +363,19 @@ fn pair_histogram_by(
         let tree_mult: Option<Vec<f64>> =
             mult.map(|_| (0..n).map(|q| m(tree.index(q) as usize)).collect());
         let fine = FineBins::new(cfg, radii, width);
+        // The batches hold every pair of two blocks (16 points) at once:
+        // where each point has more than 2^18 neighbours in reach (as many
+        // as a ball of radius `reach` holds of uniform points), 64 MiB a
+        // thread, pairs are binned as they are found instead (same sums).
+        let crowded = {
+            let mut ball = if dim % 2 == 0 { 1.0 } else { 2.0 };
+            let mut k = if dim % 2 == 0 { 2 } else { 3 };
+            while k <= dim {
+                ball *= 2.0 * std::f64::consts::PI / k as f64;
+                k += 2;
+            }
+            n as f64 * (ball * reach.powi(dim as i32)).min(1.0) > (1u64 << 18) as f64
+        };
         let slots = fine.as_ref().map_or(0, |f| f.count * SLOTS * MOMENTS);
         let t = blocks
             .len()
@@ -381,7 +394,7 @@ fn pair_histogram_by(
                     }
                 };
                 let mine = &blocks[(b * per).min(blocks.len())..((b + 1) * per).min(blocks.len())];
-                if let (Some(f), None, false) = (&fine, &tree_mult, per_pair) {
+                if let (Some(f), None, false) = (&fine, &tree_mult, per_pair || crowded) {
                     // Distinct points binned: the pairs of two blocks at a
                     // time found, then binned in batches, block by block in
                     // order: the same sums as pair by pair below.
@@ -711,9 +724,11 @@ impl FineBins {
         exact: &mut impl FnMut(f64, f64),
     ) {
         let mut done = 0;
+        // The vector loads read 8 weights at a time: only with one per pair.
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: AVX-512 F was detected at run time just above.
+        if std::arch::is_x86_feature_detected!("avx512f") && w.is_none_or(|w| w.len() >= d2.len()) {
+            // SAFETY: AVX-512 F was detected at run time just above, and `w`
+            // (if any) holds at least `d2.len()` weights.
             done = unsafe { self.add_batch_avx512(mom, d2, w, exact) };
         }
         for i in done..d2.len() {

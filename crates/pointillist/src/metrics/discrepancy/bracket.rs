@@ -527,6 +527,7 @@ fn split(
 /// were needed. Memory is the depth-first stack, not the cover. The
 /// outcome is the same on any thread count: the pass fails exactly when
 /// the splits it needs exceed `budget`.
+#[allow(clippy::too_many_arguments)]
 fn deepen(
     c: &Cols,
     live: &[Box_],
