@@ -244,6 +244,38 @@ impl Draws {
     }
 }
 
+/// A cell's dart from its stream: uniform in a uniform sub-cell among the
+/// uncovered ones of `mask` (sub-cells of side `sub`, `q` a side), or in
+/// the whole cell of side `side` without one; corner `lo`.
+#[inline]
+fn dart<const D: usize>(
+    z: &mut Draws,
+    lo: &[f64; D],
+    mask: Option<u64>,
+    q: usize,
+    sub: f64,
+    side: f64,
+) -> [f64; D] {
+    let mut x = [0.0f64; D];
+    if let Some(mut m) = mask {
+        let pick = ((z.next() as u128 * u128::from(m.count_ones())) >> 64) as u32;
+        for _ in 0..pick {
+            m &= m - 1;
+        }
+        let mut bit = m.trailing_zeros() as usize;
+        for b in (0..D).rev() {
+            let s = bit % q;
+            bit /= q;
+            x[b] = (lo[b] + (s as f64 + unit_f64(z.next())) * sub).min(ONE_MINUS_EPSILON);
+        }
+    } else {
+        for b in (0..D).rev() {
+            x[b] = (lo[b] + unit_f64(z.next()) * side).min(ONE_MINUS_EPSILON);
+        }
+    }
+    x
+}
+
 /// Whether a point of `grid` in the neighbour block of cell `c` is closer than √r2 to `x`.
 #[inline]
 fn conflicts<const D: usize>(
@@ -706,27 +738,14 @@ macro_rules! run_body {
                             id = id * g as u64 + v as u64;
                         }
                         let mut z = Draws::new(key, id);
-                        let mut x = [0.0f64; D];
-                        if masked {
-                            // A uniform sub-cell among the uncovered ones.
-                            let mut m = mk[off];
-                            let pick =
-                                ((z.next() as u128 * u128::from(m.count_ones())) >> 64) as u32;
-                            for _ in 0..pick {
-                                m &= m - 1;
-                            }
-                            let mut bit = m.trailing_zeros() as usize;
-                            for b in (0..D).rev() {
-                                let s = bit % q;
-                                bit /= q;
-                                x[b] = (lo[b] + (s as f64 + unit_f64(z.next())) * sub)
-                                    .min(ONE_MINUS_EPSILON);
-                            }
-                        } else {
-                            for b in (0..D).rev() {
-                                x[b] = (lo[b] + unit_f64(z.next()) * side).min(ONE_MINUS_EPSILON);
-                            }
-                        }
+                        let x = dart(
+                            &mut z,
+                            &lo,
+                            if masked { Some(mk[off]) } else { None },
+                            q,
+                            sub,
+                            side,
+                        );
                         if any_points && conflicts(lay_ref, pts_ref, c, &x, r2) {
                             return true;
                         }
@@ -1074,26 +1093,7 @@ fn run_reference<const D: usize>(
                         id = id * g as u64 + v as u64;
                     }
                     let mut z = Draws::new(key, id);
-                    let mut x = [0.0f64; D];
-                    if masked {
-                        // A uniform sub-cell among the uncovered ones.
-                        let mut m = mask;
-                        let pick = ((z.next() as u128 * u128::from(m.count_ones())) >> 64) as u32;
-                        for _ in 0..pick {
-                            m &= m - 1;
-                        }
-                        let mut bit = m.trailing_zeros() as usize;
-                        for b in (0..D).rev() {
-                            let s = bit % q;
-                            bit /= q;
-                            x[b] = (lo[b] + (s as f64 + unit_f64(z.next())) * sub)
-                                .min(ONE_MINUS_EPSILON);
-                        }
-                    } else {
-                        for b in (0..D).rev() {
-                            x[b] = (lo[b] + unit_f64(z.next()) * side).min(ONE_MINUS_EPSILON);
-                        }
-                    }
+                    let x = dart(&mut z, &lo, masked.then_some(mask), q, sub, side);
                     if conflicts(lay_ref, pts_ref, c, &x, r2) {
                         continue;
                     }
