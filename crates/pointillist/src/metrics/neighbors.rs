@@ -481,17 +481,19 @@ fn gap<const T: bool>(a: f64, b: f64) -> f64 {
 impl KdTree {
     /// The tree over `points` (any `n`; one leaf below 9 points).
     pub(crate) fn new(points: PointsView<'_>) -> KdTree {
-        KdTree::build_all(points, Cancel::NEVER)
+        KdTree::build_all(points, Cancel::NEVER, false)
     }
 
-    /// [`KdTree::new`] that stops building when `cancel` is set.
+    /// [`KdTree::new`] that stops building when `cancel` is set, with the
+    /// `f32` copies the range walk of [`KdTree::pair_d2_from`] prunes by
+    /// (the nearest-neighbour searches do not read them).
     pub(crate) fn new_with(points: PointsView<'_>, cancel: Cancel<'_>) -> Result<KdTree, Error> {
-        let t = KdTree::build_all(points, cancel);
+        let t = KdTree::build_all(points, cancel, true);
         cancel.check()?;
         Ok(t)
     }
 
-    fn build_all(points: PointsView<'_>, cancel: Cancel<'_>) -> KdTree {
+    fn build_all(points: PointsView<'_>, cancel: Cancel<'_>, f32_copies: bool) -> KdTree {
         let (n, dim) = (points.n(), points.dim);
         let mut t = KdTree {
             dim,
@@ -528,6 +530,9 @@ impl KdTree {
                 }
                 blocks += 1;
             }
+        }
+        if !f32_copies {
+            return t;
         }
         for row in t.soa.chunks_exact(LANES) {
             let r32: Vec<f32> = row.iter().map(|&x| x as f32).collect();
@@ -770,8 +775,9 @@ impl KdTree {
         debug_assert!((1..=2).contains(&blocks.len()));
         // The vector walk has no edge products on the torus (they are a
         // cube's): such a call takes the walk below, which has them.
+        // A tree built without the f32 copies (`KdTree::new`) too.
         #[cfg(target_arch = "x86_64")]
-        if !(toroidal && want_w)
+        if !(self.boxes32.is_empty() || toroidal && want_w)
             && std::arch::is_x86_feature_detected!("avx512f")
             && std::arch::is_x86_feature_detected!("fma")
         {
@@ -1241,7 +1247,10 @@ mod tests {
             dim,
             domain: Domain::UnitCube,
         };
-        let tree = KdTree::new(points);
+        let tree = KdTree::new_with(points, Cancel::NEVER).unwrap();
+        // Built without the f32 copies: the portable walk, same pairs.
+        let plain = KdTree::new(points);
+        assert!(plain.boxes32.is_empty() && !tree.boxes32.is_empty());
         let blocks = tree.blocks();
         let leaves = tree.nodes.iter().filter(|c| c.left == 0).count();
         assert_eq!(blocks.len() > leaves, several);
@@ -1257,6 +1266,11 @@ mod tests {
                 o.w.shrink_to_fit();
             }
             tree.pair_d2_from(two, reach2, toroidal, want_w, &mut got);
+            let mut via_plain: [PairBuf; 2] = Default::default();
+            plain.pair_d2_from(two, reach2, toroidal, want_w, &mut via_plain);
+            for (o, p) in got.iter().zip(&via_plain).take(two.len()) {
+                assert_eq!(o.d2[1..], p.d2[..], "dim {dim} toroidal {toroidal}");
+            }
             for (blk, o) in two.iter().zip(&got) {
                 let mut d2 = vec![-1.0];
                 let mut w = if want_w { vec![-2.0] } else { Vec::new() };
