@@ -995,6 +995,29 @@ mod tests {
         }
     }
 
+    /// The bin centres, bin width, fine bins (which these tests need) and
+    /// reach of a torus configuration.
+    fn fine_bins(
+        r_min: f64,
+        r_max: f64,
+        bins: usize,
+        sigma: f64,
+    ) -> (Vec<f64>, f64, FineBins, f64) {
+        let cfg = PcfConfig {
+            r_min,
+            r_max,
+            bins,
+            sigma,
+            toroidal: true,
+        };
+        let width = (r_max - r_min) / bins as f64;
+        let radii: Vec<f64> = (0..bins)
+            .map(|b| r_min + (b as f64 + 0.5) * width)
+            .collect();
+        let f = FineBins::new(&cfg, &radii, width).expect("binned");
+        (radii, width, f, r_max + 5.0 * sigma)
+    }
+
     /// [`FineBins::add_batch`] against [`FineBins::add`] pair by pair, bit
     /// for bit, on distances that hit the window edges, the fine-bin edges,
     /// 0 and below r0, with and without weights, and batch lengths that
@@ -1007,19 +1030,7 @@ mod tests {
             (0.1, 0.3, 40, 0.003),
             (0.02, 0.2, 300, 0.0007),
         ] {
-            let cfg = PcfConfig {
-                r_min,
-                r_max,
-                bins,
-                sigma,
-                toroidal: true,
-            };
-            let width = (r_max - r_min) / bins as f64;
-            let radii: Vec<f64> = (0..bins)
-                .map(|b| r_min + (b as f64 + 0.5) * width)
-                .collect();
-            let f = FineBins::new(&cfg, &radii, width).expect("binned");
-            let reach = r_max + 5.0 * sigma;
+            let (radii, _, f, reach) = fine_bins(r_min, r_max, bins, sigma);
             let n = 8 * 2000 + 5;
             let d: Vec<f64> = (0..n)
                 .map(|k| {
@@ -1129,19 +1140,7 @@ mod tests {
             (0.0, 0.25, 7, 0.02),
             (0.02, 0.2, 300, 0.0007),
         ] {
-            let cfg = PcfConfig {
-                r_min,
-                r_max,
-                bins,
-                sigma,
-                toroidal: true,
-            };
-            let width = (r_max - r_min) / bins as f64;
-            let radii: Vec<f64> = (0..bins)
-                .map(|b| r_min + (b as f64 + 0.5) * width)
-                .collect();
-            let f = FineBins::new(&cfg, &radii, width).expect("binned");
-            let reach = r_max + 5.0 * sigma;
+            let (radii, width, f, reach) = fine_bins(r_min, r_max, bins, sigma);
             let mut mom = vec![0.0; f.count * SLOTS * MOMENTS];
             let mut exact = vec![0.0; bins];
             let mut got = vec![0.0; bins];
