@@ -364,9 +364,7 @@ impl Ord for Box_ {
     }
 }
 
-fn bracket(a: &[f64], b: &[f64], open_a: usize, rel: usize, inv: f64) -> f64 {
-    let va: f64 = a.iter().product();
-    let vb: f64 = b.iter().product();
+fn bracket(va: f64, vb: f64, open_a: usize, rel: usize, inv: f64) -> f64 {
     (vb - open_a as f64 * inv).max((open_a + rel) as f64 * inv - va)
 }
 
@@ -486,11 +484,9 @@ fn split(
             .map(|(k, &v)| if k == j { s } else { v })
             .product()
     };
-    let inv_n = |c: usize| c as f64 * inv;
     let (va, vb): (f64, f64) = (bx.a.iter().product(), bx.b.iter().product());
-    let bound_lo = (with(&bx.b) - inv_n(bx.open_a)).max(inv_n(bx.open_a + n_lo) - va);
-    let bound_hi =
-        (vb - inv_n(bx.open_a + moved)).max(inv_n(bx.open_a + moved + n_hi) - with(&bx.a));
+    let bound_lo = bracket(va, with(&bx.b), bx.open_a, n_lo, inv);
+    let bound_hi = bracket(with(&bx.a), vb, bx.open_a + moved, n_hi, inv);
     let keep = |v: &[u8], k: usize| if counted { v[..k].to_vec() } else { Vec::new() };
     let lo = need(bound_lo).then(|| {
         let mut b = bx.b.clone();
@@ -685,7 +681,7 @@ pub fn star_upper_bound_bracketing(
         Vec::new()
     };
     let root = Box_ {
-        bound: bracket(&root_a, &root_b, 0, n, inv),
+        bound: bracket(root_a.iter().product(), root_b.iter().product(), 0, n, inv),
         a: root_a,
         b: root_b,
         open_a: 0,
