@@ -62,6 +62,23 @@ def test_no_pair_closer_than_radius_and_nearly_maximal(dim: int, toroidal: bool)
         assert far.max() < 1.05 * r
 
 
+@pytest.mark.parametrize("toroidal", [True, False])
+def test_default_radius_stops_inside_the_saturated_run(toroidal: bool) -> None:
+    # sample(n) stops the run after the round that reaches n: its points are
+    # points of the saturated run at the same radius and seed (the same first
+    # rounds), which holds more.
+    n = 20000
+    for dim in (2, 3):
+        rho = {2: 0.75, 3: 0.76}[dim]
+        x = pt.PoissonDisk(dim, method="parallel", toroidal=toroidal, rng=7).sample(n)
+        r = 2 * rho * neighbors.packing_radius(n, dim)
+        full = pt.PoissonDisk(dim, radius=r, method="parallel", toroidal=toroidal, rng=7).fill()
+        assert len(full) > n
+        saturated = {row.tobytes() for row in full}
+        assert all(row.tobytes() in saturated for row in x), dim
+        assert min_distance(x, toroidal) >= r
+
+
 def test_same_output_on_any_thread_count() -> None:
     code = (
         "import hashlib, pointillist as pt;"

@@ -71,6 +71,8 @@ pub enum PoissonRadius {
     /// and the run is repeated (same seed). Every n gets exactly n points, at
     /// about the largest ρ the method reaches (Bridson in 2D: ≈ 0.73), with
     /// few points dropped by the final subset. Typically one or two runs.
+    /// A parallel run stops after the first of its rounds that gives it n
+    /// points (its later rounds would add points the subset drops).
     Auto,
 }
 
@@ -201,8 +203,15 @@ impl PoissonDisk {
     /// # Errors
     /// As [`PoissonDisk::fill`], and [`Error::Cancelled`].
     pub fn fill_with(&self, r: f64, cancel: Cancel<'_>) -> Result<Vec<f64>, Error> {
+        self.fill_enough(r, usize::MAX, cancel)
+    }
+
+    /// As [`PoissonDisk::fill_with`]; the parallel method stops after the
+    /// first round that brings its run to `enough` points (see
+    /// [`poisson_parallel::fill`]), the other methods saturate.
+    fn fill_enough(&self, r: f64, enough: usize, cancel: Cancel<'_>) -> Result<Vec<f64>, Error> {
         if self.method == PoissonMethod::Parallel {
-            return poisson_parallel::fill(self.dim, r, self.toroidal, self.seed, cancel);
+            return poisson_parallel::fill(self.dim, r, self.toroidal, self.seed, enough, cancel);
         }
         let mut g = Grid::new(self.dim, r, self.toroidal)?;
         let mut rng = self.seed.rng(Stream::Block, 0);
@@ -1164,7 +1173,15 @@ impl PoissonDisk {
             self.memory_bytes(n)?,
         )?;
         let mut r = self.distance(n)?;
-        let mut all = self.fill_with(r, cancel)?;
+        // The default radius needs only n points of a run: a parallel run
+        // stops once it has them (the rounds after would add points the
+        // subset drops).
+        let enough = if self.radius == PoissonRadius::Auto {
+            n
+        } else {
+            usize::MAX
+        };
+        let mut all = self.fill_enough(r, enough, cancel)?;
         if self.radius == PoissonRadius::Auto {
             let r_max = packing_radius(n, dim)?;
             let mut rho = self.auto_start_rho();
@@ -1177,7 +1194,7 @@ impl PoissonDisk {
                 let predicted = rho * (m as f64 / n as f64).powf(1.0 / dim as f64);
                 rho = (0.98 * predicted).min(0.99 * rho);
                 r = 2.0 * rho * r_max;
-                all = self.fill_with(r, cancel)?;
+                all = self.fill_enough(r, enough, cancel)?;
             }
         }
         let m = all.len() / dim;

@@ -26,7 +26,14 @@
 //!
 //! The run stops when no cell is open or after [`PARALLEL_MAX_ROUNDS`]
 //! rounds, or after a round that adds under 0.2 % of the points; it is nearly
-//! maximal (saturated ρ ≈ 0.76 in 2D, Bridson 0.73; ≈ 0.78 in 3D).
+//! maximal (saturated ρ ≈ 0.76 in 2D, Bridson 0.73; ≈ 0.78 in 3D). A caller
+//! that needs only so many points (the default radius of `sample(n)`) stops
+//! it after the first round that reaches them: the late rounds fill slivers
+//! with points its random subset would drop.
+//!
+//! Neighbour tests skip the runs of the block whose cells all lie farther
+//! than r from the dart (by its position in its cell), and the coverage masks
+//! the cells whose points cannot cover a sub-cell: the same bits, fewer tests.
 
 use crate::cancel::Cancel;
 use crate::error::Error;
@@ -166,7 +173,15 @@ impl<const D: usize> Layout<D> {
         if toroidal {
             // An odometer over the padded coordinates (last axis fastest).
             let mut pc = [0usize; D];
-            for c in 0..p.pow(D as u32) {
+            let mut c = 0usize;
+            while c < p.pow(D as u32) {
+                // A row whose other axes are interior is halo only at its
+                // two ends: jump over its interior span.
+                if pc[D - 1] == reach && (0..D - 1).all(|b| pc[b] >= reach && pc[b] < reach + g) {
+                    pc[D - 1] += g;
+                    c += g;
+                    continue;
+                }
                 let mut src = 0usize;
                 let mut shift = [0i8; D];
                 let mut outside = false;
@@ -180,6 +195,7 @@ impl<const D: usize> Layout<D> {
                 if outside {
                     halo.push((c as u32, src as u32, shift));
                 }
+                c += 1;
                 for b in (0..D).rev() {
                     pc[b] += 1;
                     if pc[b] < p {
@@ -277,6 +293,7 @@ fn dart<const D: usize>(
 }
 
 /// Whether a point of `grid` in the neighbour block of cell `c` is closer than √r2 to `x`.
+#[cfg(test)]
 #[inline]
 fn conflicts<const D: usize>(
     lay: &Layout<D>,
@@ -303,6 +320,110 @@ fn conflicts<const D: usize>(
         }
     }
     false
+}
+
+/// Most cells a side of the neighbour block may have for the run culling
+/// below (reach ≤ 3; a wider block, from a tiny grid, tests every run).
+const CULL_WIDTH: usize = 8;
+
+/// Relative margin of the run culling: a run is skipped only when its gap
+/// exceeds the distance by far more than the rounding of any squared
+/// distance, so the skipped tests are exactly those that would fail.
+const CULL_MARGIN: f64 = 1e-6;
+
+/// The squared gaps, on each axis but the last, from a dart at `x` in the
+/// cell with corner `lo` (side `side`) to the cells at offsets -reach..=reach
+/// (index offset + reach): 0 for its own slab, else the distance to the
+/// nearer face of that cell.
+#[inline(always)]
+fn axis_gaps<const D: usize>(
+    x: &[f64],
+    lo: &[f64; D],
+    side: f64,
+    reach: usize,
+) -> [[f64; CULL_WIDTH]; D] {
+    let mut gaps = [[0.0f64; CULL_WIDTH]; D];
+    for b in 0..D - 1 {
+        let t = x[b] - lo[b];
+        for (i, v) in gaps[b].iter_mut().enumerate().take(2 * reach + 1) {
+            let o = i as f64 - reach as f64;
+            let gap = if o > 0.0 {
+                o * side - t
+            } else if o < 0.0 {
+                t + (-o - 1.0) * side
+            } else {
+                0.0
+            };
+            *v = gap * gap;
+        }
+    }
+    gaps
+}
+
+/// Whether the run of [`Layout::runs`] with offsets `off` (index offset +
+/// reach on each axis but the last) may hold a point within √near of the
+/// dart whose [`axis_gaps`] are `gaps`.
+#[inline(always)]
+fn run_near<const D: usize>(gaps: &[[f64; CULL_WIDTH]; D], off: &[u8; D], near: f64) -> bool {
+    let mut s = 0.0;
+    for b in 0..D - 1 {
+        s += gaps[b][off[b] as usize];
+    }
+    s < near
+}
+
+/// As [`conflicts`], skipping the runs whose cells all lie farther than the
+/// distance from `x` ([`run_near`]): the same answer with fewer tests.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn conflicts_culled<const D: usize>(
+    lay: &Layout<D>,
+    run_offs: &[[u8; D]],
+    grid: &[f64],
+    c: usize,
+    x: &[f64; D],
+    gaps: &[[f64; CULL_WIDTH]; D],
+    r2: f64,
+    near: f64,
+) -> bool {
+    for (&st, off) in lay.runs.iter().zip(run_offs) {
+        if !run_near(gaps, off, near) {
+            continue;
+        }
+        let base = (c as isize + st) as usize * D;
+        let row = &grid[base..base + lay.run_len * D];
+        let mut hit = false;
+        for q in row.chunks_exact(D) {
+            let mut s = 0.0;
+            for b in 0..D {
+                let t = x[b] - q[b];
+                s += t * t;
+            }
+            // An empty cell holds NaN, whose distance compares false.
+            hit |= s < r2;
+        }
+        if hit {
+            return true;
+        }
+    }
+    false
+}
+
+/// Whether a point in the cell at offset `o` (cells, every axis) may cover
+/// a sub-cell (side `sub`) of the home cell (side `side`): on each axis the
+/// farthest corner of any sub-cell is at least sub/2 away from a point of
+/// the same slab and (|o| - 1)·side + sub from one of another.
+fn may_cover<const D: usize>(o: &[isize; D], side: f64, sub: f64, r2: f64) -> bool {
+    let mut s = 0.0;
+    for &v in o {
+        let m = if v == 0 {
+            sub / 2.0
+        } else {
+            (v.abs() - 1) as f64 * side + sub
+        };
+        s += m * m;
+    }
+    s < r2 * (1.0 + CULL_MARGIN)
 }
 
 /// The uncovered sub-cells of cell `c` (bit per sub-cell, axis 0 slowest).
@@ -345,19 +466,23 @@ fn uncovered<const D: usize>(
     mask
 }
 
-/// One saturated run: every point, in cell order.
+/// One run: every point, in cell order. The run saturates, or stops after
+/// the first round that brings it to `enough` points (`usize::MAX`: never);
+/// either way it is the same on any thread count, and a run that stops
+/// early holds the points of the first rounds of the saturated one.
 pub fn fill(
     dim: usize,
     r: f64,
     toroidal: bool,
     seed: Seed,
+    enough: usize,
     cancel: Cancel<'_>,
 ) -> Result<Vec<f64>, Error> {
     match dim {
-        1 => run::<1>(r, toroidal, seed, cancel),
-        2 => run::<2>(r, toroidal, seed, cancel),
-        3 => run::<3>(r, toroidal, seed, cancel),
-        4 => run::<4>(r, toroidal, seed, cancel),
+        1 => run::<1>(r, toroidal, seed, enough, cancel),
+        2 => run::<2>(r, toroidal, seed, enough, cancel),
+        3 => run::<3>(r, toroidal, seed, enough, cancel),
+        4 => run::<4>(r, toroidal, seed, enough, cancel),
         _ => Err(Error::param(
             "method",
             format!("the parallel method covers dims 1 to {PARALLEL_MAX_DIM}, got {dim}"),
@@ -516,6 +641,7 @@ fn check_run<const D: usize>(r: f64) -> Result<(), Error> {
 }
 
 /// `len` copies of `v`, through the checked [`try_vec`].
+#[cfg(test)]
 fn try_filled<T: Clone>(
     name: &'static str,
     what: &dyn Fn() -> String,
@@ -527,26 +653,40 @@ fn try_filled<T: Clone>(
     Ok(out)
 }
 
+/// As [`try_filled`], written by the thread pool: the grids of a large run
+/// are hundreds of MB, whose first touch (page faults) is then shared out.
+/// The capacity is reserved first, so the extension does not reallocate.
+fn try_filled_par<T: Clone + Send + Sync>(
+    name: &'static str,
+    what: &dyn Fn() -> String,
+    len: usize,
+    v: T,
+) -> Result<Vec<T>, Error> {
+    let mut out = try_vec(name, what, len)?;
+    out.par_extend(rayon::iter::repeat_n(v, len));
+    Ok(out)
+}
+
 /// The body of [`run`], expanded in a portable and an AVX2 function so that
 /// its closures (the per-slab phases) are compiled for the same target.
 macro_rules! run_body {
-    ($r:ident, $toroidal:ident, $seed:ident, $cancel:ident) => {{
-        let (r, toroidal, seed, cancel) = ($r, $toroidal, $seed, $cancel);
+    ($r:ident, $toroidal:ident, $seed:ident, $enough:ident, $cancel:ident) => {{
+        let (r, toroidal, seed, enough, cancel) = ($r, $toroidal, $seed, $enough, $cancel);
         check_run::<D>(r)?;
         let mut lay = Layout::<D>::new(r, toroidal)?;
         let total = lay.total();
         let what = || format!("a parallel Poisson-disk grid of {total} cells in {D}D");
-        let mut pts: Vec<f64> = try_filled("radius", &what, total * D, f64::NAN)?;
-        let mut darts: Vec<f64> = try_filled("radius", &what, total * D, f64::NAN)?;
-        let mut prio: Vec<u64> = try_filled("radius", &what, total, 0)?;
-        let mut state: Vec<u8> = try_filled("radius", &what, total, NONE)?;
-        let mut next: Vec<u8> = try_filled("radius", &what, total, NONE)?;
+        let mut pts: Vec<f64> = try_filled_par("radius", &what, total * D, f64::NAN)?;
+        let mut darts: Vec<f64> = try_filled_par("radius", &what, total * D, f64::NAN)?;
+        let mut prio: Vec<u64> = try_filled_par("radius", &what, total, 0)?;
+        let mut state: Vec<u8> = try_filled_par("radius", &what, total, NONE)?;
+        let mut next: Vec<u8> = try_filled_par("radius", &what, total, NONE)?;
         // The round a cell's point was placed in, plus one (0: no point).
-        let mut born: Vec<u8> = try_filled("radius", &what, total, 0)?;
+        let mut born: Vec<u8> = try_filled_par("radius", &what, total, 0)?;
         let g = lay.g;
         let per_slab = lay.inner.len();
         // The uncovered sub-cells of every open cell, from the first masked round.
-        let mut mask: Vec<u64> = try_filled("radius", &what, total, 0)?;
+        let mut mask: Vec<u64> = try_filled_par("radius", &what, total, 0)?;
         let mut open: Vec<Vec<u32>> = Vec::new();
         let mut undecided: Vec<Vec<Dart>> = Vec::new();
         open.try_reserve_exact(g)
@@ -615,6 +755,47 @@ macro_rules! run_body {
         } else {
             (1u64 << q.pow(D as u32)) - 1
         };
+        // Runs are culled per dart when the block is at most CULL_WIDTH wide.
+        let near = r2 * (1.0 + CULL_MARGIN);
+        let cull = 2 * lay.reach < CULL_WIDTH;
+        let lift: isize = (0..D)
+            .map(|b| lay.reach as isize * lay.stride[b] as isize)
+            .sum();
+        let offsets_of = |dl: isize| -> [isize; D] {
+            let mut rest = dl + lift;
+            let mut o = [0isize; D];
+            for b in 0..D {
+                o[b] = rest / lay.stride[b] as isize - lay.reach as isize;
+                rest %= lay.stride[b] as isize;
+            }
+            o
+        };
+        let run_offs: Vec<[u8; D]> = lay
+            .runs
+            .iter()
+            .map(|&dl| {
+                let o = offsets_of(dl);
+                // Without culling every gap is 0 and index 0 is read.
+                let mut u = [0u8; D];
+                if cull {
+                    for b in 0..D {
+                        u[b] = (o[b] + lay.reach as isize) as u8;
+                    }
+                }
+                u
+            })
+            .collect();
+        // The block cells whose point may cover a sub-cell ([`may_cover`]),
+        // for the coverage masks (skipping the others leaves the same bits).
+        let mask_block: Vec<isize> = lay
+            .block
+            .iter()
+            .copied()
+            .filter(|&dl| may_cover(&offsets_of(dl), side, sub, r2))
+            .collect();
+        for row in block_rows.iter_mut() {
+            row.retain(|(_, o)| may_cover(o, side, sub, r2));
+        }
         let mut total_points = 0usize;
         for round in 0..PARALLEL_MAX_ROUNDS {
             cancel.check()?;
@@ -685,6 +866,7 @@ macro_rules! run_body {
                 cancel.check()?;
             }
             // Darts: one per open cell, tested against the points.
+            let (mask_block_ref, run_offs_ref) = (&mask_block, &run_offs);
             let work: usize = open.iter().map(Vec::len).sum();
             let min_len = (4096 * g / work.max(1)).max(1);
             let thrown: usize = darts[interior.start * D..interior.end * D]
@@ -717,7 +899,7 @@ macro_rules! run_body {
                         }
                         if first_masked {
                             let mut m = full;
-                            for &dl in &lay_ref.block {
+                            for &dl in mask_block_ref {
                                 let n = (c as isize + dl) as usize;
                                 if born_ref[n] == 0 {
                                     continue;
@@ -746,8 +928,24 @@ macro_rules! run_body {
                             sub,
                             side,
                         );
-                        if any_points && conflicts(lay_ref, pts_ref, c, &x, r2) {
-                            return true;
+                        if any_points {
+                            let gaps = if cull {
+                                axis_gaps::<D>(&x, &lo, side, lay_ref.reach)
+                            } else {
+                                [[0.0; CULL_WIDTH]; D]
+                            };
+                            if conflicts_culled(
+                                lay_ref,
+                                run_offs_ref,
+                                pts_ref,
+                                c,
+                                &x,
+                                &gaps,
+                                r2,
+                                near,
+                            ) {
+                                return true;
+                            }
                         }
                         dk[off * D..off * D + D].copy_from_slice(&x);
                         // The high half random, the low half the cell: all distinct.
@@ -774,8 +972,8 @@ macro_rules! run_body {
             // Resolution: Jacobi sweeps until every dart is accepted or not.
             let mut first_sweep = true;
             loop {
-                let (darts_ref, prio_ref, state_ref, rival_ref) =
-                    (&darts, &prio, &state, &rival_at);
+                let (darts_ref, prio_ref, state_ref, rival_ref, run_offs_ref) =
+                    (&darts, &prio, &state, &rival_at, &run_offs);
                 let work: usize = undecided.iter().map(Vec::len).sum();
                 if work == 0 {
                     break;
@@ -794,7 +992,7 @@ macro_rules! run_body {
                         }
                         let base = (k + lay_ref.reach) * lay_ref.stride[0];
                         for dart in uk.iter_mut() {
-                            let off = lay_ref.inner[dart.cell as usize].0;
+                            let (off, co) = lay_ref.inner[dart.cell as usize];
                             let c = base + off;
                             if !first_sweep && rival_bits {
                                 // Only the rivals found in the first sweep can
@@ -830,7 +1028,22 @@ macro_rules! run_body {
                             // same priority, so it is never its own rival).
                             let (mut hit_accepted, mut hit_undecided) = (false, false);
                             let w = lay_ref.run_len;
-                            for (ri, &st) in lay_ref.runs.iter().enumerate() {
+                            let gaps = if cull {
+                                let mut lo = [0.0f64; D];
+                                lo[0] = k as f64 * side;
+                                for b in 1..D {
+                                    lo[b] = co[b] as f64 * side;
+                                }
+                                axis_gaps::<D>(x, &lo, side, lay_ref.reach)
+                            } else {
+                                [[0.0; CULL_WIDTH]; D]
+                            };
+                            for (ri, (&st, ro)) in lay_ref.runs.iter().zip(run_offs_ref).enumerate()
+                            {
+                                // No cell of a far run is within the distance.
+                                if !run_near(&gaps, ro, near) {
+                                    continue;
+                                }
                                 let n0 = (c as isize + st) as usize;
                                 // The usual run of 5 cells (reach 2) with a
                                 // constant length, which unrolls.
@@ -942,6 +1155,11 @@ macro_rules! run_body {
             if round >= WHOLE_CELL_ROUNDS && accepted * STOP_FRACTION < total_points {
                 break;
             }
+            // Enough points for the caller: the later rounds would only add
+            // points that its subset drops.
+            if total_points >= enough {
+                break;
+            }
         }
         cancel.check()?;
         let mut out: Vec<f64> = try_vec(
@@ -973,14 +1191,15 @@ fn run<const D: usize>(
     r: f64,
     toroidal: bool,
     seed: Seed,
+    enough: usize,
     cancel: Cancel<'_>,
 ) -> Result<Vec<f64>, Error> {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: AVX2 was detected at run time.
-        return unsafe { run_avx2::<D>(r, toroidal, seed, cancel) };
+        return unsafe { run_avx2::<D>(r, toroidal, seed, enough, cancel) };
     }
-    run_portable::<D>(r, toroidal, seed, cancel)
+    run_portable::<D>(r, toroidal, seed, enough, cancel)
 }
 
 /// [`run`] compiled for AVX2 (no FMA, so the same arithmetic).
@@ -993,9 +1212,10 @@ unsafe fn run_avx2<const D: usize>(
     r: f64,
     toroidal: bool,
     seed: Seed,
+    enough: usize,
     cancel: Cancel<'_>,
 ) -> Result<Vec<f64>, Error> {
-    run_body!(r, toroidal, seed, cancel)
+    run_body!(r, toroidal, seed, enough, cancel)
 }
 
 /// [`run`] for any target.
@@ -1003,9 +1223,10 @@ fn run_portable<const D: usize>(
     r: f64,
     toroidal: bool,
     seed: Seed,
+    enough: usize,
     cancel: Cancel<'_>,
 ) -> Result<Vec<f64>, Error> {
-    run_body!(r, toroidal, seed, cancel)
+    run_body!(r, toroidal, seed, enough, cancel)
 }
 
 /// The full-grid implementation this module had before per-slab open lists
@@ -1261,15 +1482,65 @@ mod tests {
         }
     }
 
+    /// A run told it has enough points stops after the round that gets
+    /// there: it holds at least that many, all of them points of the
+    /// saturated run (the same first rounds), and fewer than it.
+    #[test]
+    fn a_run_with_enough_points_keeps_the_first_rounds() {
+        fn check<const D: usize>(r: f64, toroidal: bool, seed: u64) {
+            let full = run::<D>(r, toroidal, Seed(seed), usize::MAX, Cancel::NEVER).unwrap();
+            let m = full.len() / D;
+            let all: std::collections::HashSet<Vec<u64>> = full
+                .chunks_exact(D)
+                .map(|p| p.iter().map(|v| v.to_bits()).collect())
+                .collect();
+            let mut last = 0;
+            for enough in [1, m / 2, m * 9 / 10, m * 99 / 100, m] {
+                let part = run::<D>(r, toroidal, Seed(seed), enough, Cancel::NEVER).unwrap();
+                let k = part.len() / D;
+                let what = format!("dim {D} r {r} toroidal {toroidal} seed {seed} enough {enough}");
+                assert!(k >= enough && k <= m && k >= last, "{what}: {k} of {m}");
+                assert!(
+                    part.chunks_exact(D)
+                        .all(|p| all.contains(&p.iter().map(|v| v.to_bits()).collect::<Vec<_>>())),
+                    "{what}"
+                );
+                last = k;
+            }
+            // One round is far from saturation.
+            let one = run::<D>(r, toroidal, Seed(seed), 1, Cancel::NEVER).unwrap();
+            assert!(
+                one.len() / D < m * 19 / 20,
+                "dim {D}: {} of {m}",
+                one.len() / D
+            );
+            // A run that would stop at its last round is the saturated one.
+            let at_m = run::<D>(r, toroidal, Seed(seed), m, Cancel::NEVER).unwrap();
+            assert!(at_m
+                .iter()
+                .zip(&full)
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert_eq!(at_m.len(), full.len());
+        }
+        for toroidal in [true, false] {
+            for seed in 0..2 {
+                check::<1>(0.002, toroidal, seed);
+                check::<2>(0.01, toroidal, seed);
+                check::<3>(0.04, toroidal, seed);
+                check::<4>(0.15, toroidal, seed);
+            }
+        }
+    }
+
     /// The per-slab open lists give the full-grid scan's output bit for bit,
     /// in the AVX2 and the portable build.
     #[test]
     fn open_lists_match_the_full_grid_scan() {
         fn same<const D: usize>(r: f64, toroidal: bool, seed: u64) {
-            let a = run::<D>(r, toroidal, Seed(seed), Cancel::NEVER).unwrap();
+            let a = run::<D>(r, toroidal, Seed(seed), usize::MAX, Cancel::NEVER).unwrap();
             let b = run_reference::<D>(r, toroidal, Seed(seed), Cancel::NEVER).unwrap();
             // The portable build (the dispatch takes AVX2 where the CPU has it).
-            let c = run_portable::<D>(r, toroidal, Seed(seed), Cancel::NEVER).unwrap();
+            let c = run_portable::<D>(r, toroidal, Seed(seed), usize::MAX, Cancel::NEVER).unwrap();
             assert!(
                 a.len() == c.len() && a.iter().zip(&c).all(|(x, y)| x.to_bits() == y.to_bits()),
                 "portable: dim {D} r {r} toroidal {toroidal} seed {seed}"
