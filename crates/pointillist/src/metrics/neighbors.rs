@@ -758,12 +758,14 @@ impl KdTree {
     /// (one or two, consecutive), block `i`'s appended to `out[i]`: the same
     /// pairs, squared distances and order; with `want_w`, each pair's cube
     /// edge product `Π_k (1 − |Δ_k|)` (the factors in axis order, from 1)
-    /// too. Where the CPU has AVX-512 F the two blocks descend the tree
+    /// too. Where the CPU has AVX-512 F and DQ the two blocks descend the tree
     /// together, pruned by an `f32` box test of all 16 points at once (with
     /// a margin far above its rounding, so it keeps every node the exact
     /// test keeps), and the leaf distances are taken 8 at a time as
     /// [`KdTree::block_d2`] takes them, those within reach compressed into
-    /// the buffers: no call per pair.
+    /// the buffers: no call per pair. On the torus each difference is
+    /// wrapped by one `vreduce` (`Δ − round(Δ)`) instead of `delta`'s
+    /// abs, subtract and min: the same squares bit for bit.
     pub(crate) fn pair_d2_from(
         &self,
         blocks: &[Block],
@@ -779,11 +781,12 @@ impl KdTree {
         #[cfg(target_arch = "x86_64")]
         if !(self.boxes32.is_empty() || toroidal && want_w)
             && std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512dq")
             && std::arch::is_x86_feature_detected!("fma")
         {
             macro_rules! go {
                 ($d:literal, $t:literal) => {{
-                    // SAFETY: AVX-512 F and FMA were detected at run time just above.
+                    // SAFETY: AVX-512 F and DQ and FMA were detected at run time just above.
                     unsafe { self.pair_d2_avx512::<$d, $t>(blocks, reach2, want_w, out) };
                     return;
                 }};
@@ -817,14 +820,14 @@ impl KdTree {
         }
     }
 
-    /// [`KdTree::pair_d2_from`] in AVX-512 F. A pair is kept exactly when
+    /// [`KdTree::pair_d2_from`] in AVX-512 F and DQ. A pair is kept exactly when
     /// its `f64` squared distance is within `reach2` (the test of
     /// [`KdTree::pairs_from`]); a node is skipped only when no point of it
     /// can be (the `f32` bound exceeds reach by far more than its
     /// rounding), and the leaves come in the same depth-first order, so
     /// each block gets the pairs of its own walk, in order.
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,fma,popcnt,bmi1")]
+    #[target_feature(enable = "avx512f,avx512dq,fma,popcnt,bmi1")]
     unsafe fn pair_d2_avx512<const D: usize, const T: bool>(
         &self,
         blocks: &[Block],
@@ -847,7 +850,10 @@ impl KdTree {
         };
         let reach = _mm512_set1_pd(reach2);
         let (one, zero) = (_mm512_set1_pd(1.0), _mm512_setzero_pd());
-        let (one32, zero32) = (_mm512_set1_ps(1.0), _mm512_setzero_ps());
+        let zero32 = _mm512_setzero_ps();
+        // `vreduce` immediate: x − round(x), ties to even, 0 fraction bits
+        // kept, exceptions suppressed.
+        const ROUND_NEAREST: i32 = 0x08;
         // The group's points in f32, 16 lanes per axis (block i in lanes 8i..8i+8).
         let mut lanes = 0u16;
         let mut xs = [[0.0f32; 16]; D];
@@ -880,10 +886,12 @@ impl KdTree {
             let b = &self.boxes32[2 * D * c as usize..2 * D * (c as usize + 1)];
             let mut acc = [zero32; 2];
             for k in 0..D {
-                let mut u = _mm512_abs_ps(_mm512_sub_ps(xq[k], _mm512_set1_ps(b[k])));
+                let mut u = _mm512_sub_ps(xq[k], _mm512_set1_ps(b[k]));
                 if T {
-                    u = _mm512_min_ps(u, _mm512_sub_ps(one32, u));
+                    // u − round(u) (one `vreduceps`): the gap round the circle.
+                    u = _mm512_reduce_ps::<ROUND_NEAREST>(u);
                 }
+                let u = _mm512_abs_ps(u);
                 let g = _mm512_max_ps(_mm512_sub_ps(u, _mm512_set1_ps(b[D + k])), zero32);
                 acc[k & 1] = _mm512_fmadd_ps(g, g, acc[k & 1]);
             }
@@ -984,10 +992,14 @@ impl KdTree {
                         let mut e = one;
                         for k in 0..D {
                             let y = _mm512_loadu_pd(s[k * LANES..].as_ptr());
-                            let mut d = _mm512_abs_pd(_mm512_sub_pd(y, pv[k]));
+                            let mut d = _mm512_sub_pd(y, pv[k]);
                             if T {
-                                let o = _mm512_sub_pd(one, d);
-                                d = _mm512_min_pd(o, d);
+                                // `Δ − round(Δ)` (one `vreducepd`, exact by
+                                // Sterbenz's lemma for |Δ| < 1) is ±`delta`'s
+                                // `min(|Δ|, 1 − |Δ|)`: the same square.
+                                d = _mm512_reduce_pd::<ROUND_NEAREST>(d);
+                            } else {
+                                d = _mm512_abs_pd(d);
                             }
                             // No FMA: the values of `block_d2` and `dist2`.
                             acc = _mm512_add_pd(acc, _mm512_mul_pd(d, d));
@@ -1235,13 +1247,74 @@ mod tests {
             let twins: Vec<f64> = (0..80 * dim).map(|i| u(i % (2 * dim))).collect();
             for (data, several) in [(uniform, false), (twins, true)] {
                 for toroidal in [true, false] {
-                    check(&data, dim, toroidal, several);
+                    check(&data, dim, toroidal, several, 0.04 * dim as f64);
                 }
             }
         }
     }
 
-    fn check(data: &[f64], dim: usize, toroidal: bool, several: bool) {
+    /// As [`pair_d2_from_matches_for_each_pair_from`] on a deep tree (2^14
+    /// points in 6-D, reach 0.3), where the walks prune most of the tree.
+    #[test]
+    fn pair_d2_from_matches_on_a_deep_tree() {
+        let (n, dim) = (1 << 14, 6);
+        let data: Vec<f64> = (0..n * dim)
+            .map(|i| (mix64(i as u64 ^ 0x5eed) >> 11) as f64 / (1u64 << 53) as f64)
+            .collect();
+        for toroidal in [true, false] {
+            check(&data, dim, toroidal, false, 0.09);
+        }
+    }
+
+    /// The torus wrap of the AVX-512 walk, `Δ − round(Δ)` by `vreducepd`,
+    /// squares to [`delta`]'s square bit for bit: at the ties ±1/2, next to
+    /// them, at 0 and ±(1 − ε), and on many random differences.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn vreduce_wrap_squares_as_delta() {
+        if !(std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512dq"))
+        {
+            return;
+        }
+        #[target_feature(enable = "avx512f,avx512dq")]
+        fn wrap(d: [f64; 8]) -> [f64; 8] {
+            use std::arch::x86_64::*;
+            let mut out = [0.0; 8];
+            // SAFETY: 8 values read and written.
+            unsafe {
+                let v = _mm512_reduce_pd::<0x08>(_mm512_loadu_pd(d.as_ptr()));
+                _mm512_storeu_pd(out.as_mut_ptr(), v);
+            }
+            out
+        }
+        let u = |i: u64| (mix64(i) >> 11) as f64 / (1u64 << 53) as f64;
+        let half = 0.5f64;
+        let mut cases = vec![
+            half,
+            -half,
+            half.next_up(),
+            half.next_down(),
+            -half.next_up(),
+            0.0,
+            -0.0,
+            1.0f64.next_down(),
+            -1.0f64.next_down(),
+        ];
+        cases.extend((0..80_000).map(|i| u(2 * i) - u(2 * i + 1)));
+        for c in cases.chunks(8) {
+            let mut d = [0.0; 8];
+            d[..c.len()].copy_from_slice(c);
+            // SAFETY: AVX-512 F and DQ were detected above.
+            let w = unsafe { wrap(d) };
+            for (&x, &y) in d.iter().zip(&w) {
+                let want = delta(x, 0.0, true).powi(2);
+                assert_eq!((y * y).to_bits(), want.to_bits(), "{x}");
+            }
+        }
+    }
+
+    fn check(data: &[f64], dim: usize, toroidal: bool, several: bool, reach2: f64) {
         let points = PointsView {
             data,
             dim,
@@ -1254,7 +1327,6 @@ mod tests {
         let blocks = tree.blocks();
         let leaves = tree.nodes.iter().filter(|c| c.left == 0).count();
         assert_eq!(blocks.len() > leaves, several);
-        let reach2 = 0.04 * dim as f64;
         let want_w = !toroidal;
         let mut total = 0;
         for two in blocks.chunks(2) {
