@@ -943,96 +943,107 @@ impl KdTree {
                 }
             }
             let leaf_blocks = (hi - lo).div_ceil(LANES);
-            for (i, blk) in blocks.iter().enumerate() {
-                let mut near = (near >> (8 * i)) as u8;
-                let PairBuf { d2, w } = &mut out[i];
-                // Room for every store of this leaf at once: the stores
-                // below are then unconditional (no branch on whether a
-                // lane is within reach, no capacity check per store).
-                let room = near.count_ones() as usize * leaf_blocks * LANES;
-                d2.reserve(room);
+            // Room for every store of this leaf at once: the stores below
+            // are then unconditional (no branch on whether a lane is within
+            // reach, no capacity check per store). The lengths are kept in
+            // registers over the leaf (written back below), so each store's
+            // address waits only on an add.
+            let mut d2p = [std::ptr::null_mut::<f64>(); 2];
+            let mut wp = [std::ptr::null_mut::<f64>(); 2];
+            let (mut d2n, mut wn, mut cap) = ([0usize; 2], [0usize; 2], [0usize; 2]);
+            for (i, o) in out.iter_mut().enumerate().take(blocks.len()) {
+                let room = ((near >> (8 * i)) as u8).count_ones() as usize * leaf_blocks * LANES;
+                o.d2.reserve(room);
                 if want_w {
-                    w.reserve(room);
+                    o.w.reserve(room);
                 }
-                // The lengths kept in registers over the leaf (written back
-                // below), so each store's address waits only on an add.
-                let (d2p, wp) = (d2.as_mut_ptr(), w.as_mut_ptr());
-                let (mut d2n, mut wn) = (d2.len(), w.len());
-                while near != 0 {
-                    let l = near.trailing_zeros() as usize;
-                    near &= near - 1;
-                    let qa = blk.q0 as usize + l;
-                    // (Prefiltered) no lane within reach, or none after qa.
-                    let after = if !prefilter {
-                        0xff
-                    } else if lo <= qa {
-                        if qa + 1 >= lo + LANES {
-                            0
-                        } else {
-                            !(((2u32 << (qa - lo)) - 1) as u8)
-                        }
+                (d2p[i], wp[i]) = (o.d2.as_mut_ptr(), o.w.as_mut_ptr());
+                (d2n[i], wn[i]) = (o.d2.len(), o.w.len());
+                cap[i] =
+                    o.d2.capacity()
+                        .min(if want_w { o.w.capacity() } else { usize::MAX });
+            }
+            // One loop over the near lanes of both blocks (lane 8i + l is
+            // point l of block i): block 0's points in turn, then block 1's,
+            // each block's pairs to its own buffer in the order of its walk.
+            let mut rest = near;
+            while rest != 0 {
+                let lane = rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                let (i, l) = (lane / LANES, lane % LANES);
+                let qa = blocks[i].q0 as usize + l;
+                // (Prefiltered) no lane within reach, or none after qa.
+                let after = if !prefilter {
+                    0xff
+                } else if lo <= qa {
+                    if qa + 1 >= lo + LANES {
+                        0
                     } else {
-                        0xff
-                    };
-                    if prefilter && pre[8 * i + l] & after == 0 {
+                        !(((2u32 << (qa - lo)) - 1) as u8)
+                    }
+                } else {
+                    0xff
+                };
+                if prefilter && pre[lane] & after == 0 {
+                    continue;
+                }
+                let p = &self.pts[qa * D..(qa + 1) * D];
+                let mut pv = [zero; D];
+                for (v, &x) in pv.iter_mut().zip(p) {
+                    *v = _mm512_set1_pd(x);
+                }
+                for (bi, qb0) in (lo..hi).step_by(LANES).enumerate() {
+                    if qb0 + LANES <= qa + 1 {
                         continue;
                     }
-                    let p = &self.pts[qa * D..(qa + 1) * D];
-                    let mut pv = [zero; D];
-                    for (v, &x) in pv.iter_mut().zip(p) {
-                        *v = _mm512_set1_pd(x);
-                    }
-                    for (bi, qb0) in (lo..hi).step_by(LANES).enumerate() {
-                        if qb0 + LANES <= qa + 1 {
-                            continue;
+                    let lb = node.blk as usize + bi;
+                    let s = &self.soa[lb * D * LANES..(lb + 1) * D * LANES];
+                    let mut acc = zero;
+                    let mut e = one;
+                    for k in 0..D {
+                        let y = _mm512_loadu_pd(s[k * LANES..].as_ptr());
+                        let mut d = _mm512_sub_pd(y, pv[k]);
+                        if T {
+                            // `Δ − round(Δ)` (one `vreducepd`, exact by
+                            // Sterbenz's lemma for |Δ| < 1) is ±`delta`'s
+                            // `min(|Δ|, 1 − |Δ|)`: the same square.
+                            d = _mm512_reduce_pd::<ROUND_NEAREST>(d);
+                        } else {
+                            d = _mm512_abs_pd(d);
                         }
-                        let lb = node.blk as usize + bi;
-                        let s = &self.soa[lb * D * LANES..(lb + 1) * D * LANES];
-                        let mut acc = zero;
-                        let mut e = one;
-                        for k in 0..D {
-                            let y = _mm512_loadu_pd(s[k * LANES..].as_ptr());
-                            let mut d = _mm512_sub_pd(y, pv[k]);
-                            if T {
-                                // `Δ − round(Δ)` (one `vreducepd`, exact by
-                                // Sterbenz's lemma for |Δ| < 1) is ±`delta`'s
-                                // `min(|Δ|, 1 − |Δ|)`: the same square.
-                                d = _mm512_reduce_pd::<ROUND_NEAREST>(d);
-                            } else {
-                                d = _mm512_abs_pd(d);
-                            }
-                            // No FMA: the values of `block_d2` and `dist2`.
-                            acc = _mm512_add_pd(acc, _mm512_mul_pd(d, d));
-                            if want_w {
-                                e = _mm512_mul_pd(e, _mm512_sub_pd(one, d));
-                            }
-                        }
-                        // Lanes within reach, past the block's end or not after qa cleared.
-                        let mut bits = ((1u32 << (hi - qb0).min(LANES)) - 1) as u8;
-                        if qb0 <= qa {
-                            bits &= !(((2u32 << (qa - qb0)) - 1) as u8);
-                        }
-                        let bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(bits, acc, reach);
-                        let cnt = bits.count_ones() as usize;
-                        debug_assert!(d2n + LANES <= d2.capacity());
-                        // SAFETY: the leaf's stores were reserved (at most
-                        // one per point and leaf block, each advancing the
-                        // length by at most LANES).
-                        _mm512_storeu_pd(d2p.add(d2n), _mm512_maskz_compress_pd(bits, acc));
-                        d2n += cnt;
+                        // No FMA: the values of `block_d2` and `dist2`.
+                        acc = _mm512_add_pd(acc, _mm512_mul_pd(d, d));
                         if want_w {
-                            debug_assert!(wn + LANES <= w.capacity());
-                            // SAFETY: as for `d2`.
-                            _mm512_storeu_pd(wp.add(wn), _mm512_maskz_compress_pd(bits, e));
-                            wn += cnt;
+                            e = _mm512_mul_pd(e, _mm512_sub_pd(one, d));
                         }
+                    }
+                    // Lanes within reach, past the block's end or not after qa cleared.
+                    let mut bits = ((1u32 << (hi - qb0).min(LANES)) - 1) as u8;
+                    if qb0 <= qa {
+                        bits &= !(((2u32 << (qa - qb0)) - 1) as u8);
+                    }
+                    let bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(bits, acc, reach);
+                    let cnt = bits.count_ones() as usize;
+                    debug_assert!(d2n[i] + LANES <= cap[i]);
+                    // SAFETY: the leaf's stores were reserved (at most
+                    // one per point and leaf block, each advancing the
+                    // length by at most LANES).
+                    _mm512_storeu_pd(d2p[i].add(d2n[i]), _mm512_maskz_compress_pd(bits, acc));
+                    d2n[i] += cnt;
+                    if want_w {
+                        debug_assert!(wn[i] + LANES <= cap[i]);
+                        // SAFETY: as for `d2`.
+                        _mm512_storeu_pd(wp[i].add(wn[i]), _mm512_maskz_compress_pd(bits, e));
+                        wn[i] += cnt;
                     }
                 }
+            }
+            for (i, o) in out.iter_mut().enumerate().take(blocks.len()) {
                 // SAFETY: within the reserved room, and the first `d2n`
                 // (`wn`) values written.
-                d2.set_len(d2n);
+                o.d2.set_len(d2n[i]);
                 if want_w {
-                    w.set_len(wn);
+                    o.w.set_len(wn[i]);
                 }
             }
         }
