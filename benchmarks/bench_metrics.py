@@ -94,8 +94,8 @@ def l2_paths(ns: "list[int]" = [16384, 65536]) -> None:  # noqa: B006
             for n in ns:
                 if kind == "centered" and (d > 3 or n > 16384):
                     continue  # rank 2: the divide and conquer loses here (2^d factor)
-                if d >= 5 and n > 16384:
-                    continue
+                if d >= 5 and n > 16384 and kind != "l2_star":
+                    continue  # the target (n = 65,536) is measured on l2_star
                 x = pt.WhiteNoise(d, rng=1).sample(n)
                 fast = best(lambda: discrepancy.l2(x, kind, method="dac"), repeat=1)
                 slow = best(lambda: discrepancy.l2(x, kind, method="direct"), repeat=1)

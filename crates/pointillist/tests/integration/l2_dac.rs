@@ -155,3 +155,60 @@ fn auto_takes_divide_and_conquer_past_the_crossover() {
     assert_eq!(l2::dac_crossover(L2Kind::Centered, false, 4), None);
     assert_eq!(l2::dac_crossover(L2Kind::WrapAround, false, 3), None);
 }
+
+#[test]
+fn dac_matches_direct_at_the_leaf_sizes() {
+    // n at and one past the sizes where a whole cross problem is one
+    // direct leaf (its pairs at the limit for its number of axes), and tiny n.
+    for (d, sizes) in [
+        (3usize, [1usize, 2, 3, 257, 512, 513]),
+        (4, [2, 3, 256, 257, 1024, 1025]),
+        (5, [2, 5, 257, 1000, 4096, 4097]),
+        (6, [2, 7, 300, 1000, 8192, 8193]),
+    ] {
+        for n in sizes {
+            let data = random(n, d, 40 + n as u64 + d as u64, Some(6));
+            // Rank three (3^d separable terms) only up to 4D, to keep the test short.
+            let rank3 = (d <= 4).then_some(L2Kind::WrapAround);
+            for kind in [L2Kind::L2Star, L2Kind::Centered].into_iter().chain(rank3) {
+                let (a, b) = both(&data, d, kind, None);
+                assert!(
+                    (a - b).abs() <= 1e-9 * a.abs(),
+                    "{kind:?} d={d} n={n}: direct {a:e}, dac {b:e}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn dac_matches_direct_past_the_high_dimensional_leaves() {
+    // Enough points in 5D and 6D that the cross problems split past their
+    // (large) direct leaves down to the merges; coordinates on a grid of
+    // 16 values (ties on every axis) and a block of duplicated points.
+    for (d, n) in [(5usize, 8192usize), (6, 16384)] {
+        let mut data = random(n - 200, d, 3 + d as u64, Some(4));
+        let copy = data[..200 * d].to_vec();
+        data.extend_from_slice(&copy);
+        // Rank two (2^d separable terms) only in 5D, to keep the test short.
+        let centred = (d == 5).then_some(L2Kind::Centered);
+        for kind in [L2Kind::L2Star, L2Kind::Generalized]
+            .into_iter()
+            .chain(centred)
+        {
+            let (a, b) = both(&data, d, kind, None);
+            assert!(
+                (a - b).abs() <= 1e-9 * a.abs(),
+                "{kind:?} d={d} n={n}: direct {a:e}, dac {b:e}"
+            );
+        }
+        // Owen-scrambled Sobol' points: D² ~1e-7 of the sums.
+        let s = select::sobol(d, "owen", 3, "natural", false).unwrap();
+        let pts = s.sample(n).unwrap();
+        let (a, b) = both(&pts.data, d, L2Kind::L2Star, None);
+        assert!(
+            (a - b).abs() <= 1e-9 * a,
+            "sobol d={d} n={n}: {a:e} vs {b:e}"
+        );
+    }
+}

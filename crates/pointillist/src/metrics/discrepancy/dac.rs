@@ -19,7 +19,9 @@
 //! of the last two), so the recursion never sorts: the splits on axis 0
 //! are ranges of ranks, the others a selection and stable partitions, and
 //! the last two axes merge-sort from that order. Leaves of up to a few
-//! hundred points are summed directly over contiguous copies (vectorised).
+//! hundred points (and bichromatic ones of up to 2^16–2^24 pairs, more the
+//! more axes remain, see [`leaf_pairs`]) are summed directly over
+//! contiguous copies (vectorised).
 //!
 //! Sums across nodes, the running sums of the merges and the sum of the
 //! rows of a leaf are compensated (double-double); a row of a leaf (at most
@@ -73,9 +75,27 @@ struct Item {
     w: f64,
 }
 
-/// Leaves of at most this many points (mono) or pairs (bichromatic) are summed directly.
+/// Leaves of at most this many points are summed directly.
 const LEAF_MONO: usize = 256;
-const LEAF_PAIRS: usize = 65536;
+
+/// Bichromatic problems on `axes` remaining axes with at most this many
+/// pairs are summed directly.
+///
+/// The recursion's work grows like log^(axes − 1) of the size while a
+/// direct pair costs ~0.25 ns per axis (vectorised), so the more axes
+/// remain, the larger a leaf pays: measured on one core, 65,536 random
+/// points, `l2_star`, CPU time, against a flat 2^16 pairs: 6D 1.57–1.63 s
+/// → 1.33–1.38 s, 5D 0.73–0.85 s → 0.69–0.77 s, 4D ~0.29 s → ~0.27 s.
+/// Even so, in 6D about half of all n²/2 pairs end in leaves at 65,536
+/// points (`benchmarks/bench_metrics.py --l2` for the times).
+fn leaf_pairs(axes: usize) -> usize {
+    match axes {
+        0..=2 => 1 << 16,
+        3 => 1 << 18,
+        4 => 1 << 22,
+        _ => 1 << 24,
+    }
+}
 /// The longest plain (uncompensated) sum: one row of a leaf.
 const ROW: usize = 256;
 const _: () = assert!(LEAF_MONO <= ROW && LEAF_MERGE <= ROW);
@@ -241,7 +261,7 @@ fn bi(ctx: &Ctx<'_>, items: &[Item], k: usize, cancel: Cancel<'_>) -> Dd {
         }
         return sa * sb;
     }
-    if na * nb <= LEAF_PAIRS {
+    if na * nb <= leaf_pairs(ctx.d - k) {
         return leaf_bi(ctx, items, k);
     }
     if k + 2 == ctx.d {

@@ -115,7 +115,7 @@ impl L2Kind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
     /// The O(n log n) algorithm in 2D; the divide and conquer where it pays
-    /// (the rank-one kernels in 3D–6D from n = 1,024–8,192, the rank-two
+    /// (the rank-one kernels in 3D–6D from n = 1,024–2,048, the rank-two
     /// ones in 3D from 16,384; see [`dac_crossover`]); the direct sum otherwise.
     #[default]
     Auto,
@@ -675,7 +675,8 @@ fn dac_pays(kind: L2Kind, weighted: bool, n: usize, dim: usize) -> bool {
 /// points (CPU time, dac against direct): the rank-one kernels (`l2_star`,
 /// `generalized`, unweighted `unanchored`) gain from 1,024 points in 3D
 /// (5.5× at 8,192, ~27× at 65,536), 2,048 in 4D (3.5× at 16,384, ~8× at
-/// 65,536), 4,096 in 5D (3.4× at 65,536) and 8,192 in 6D (2× at 65,536);
+/// 65,536), 2,048 in 5D (1.3× there, 1.7× at 8,192, ~4× at 65,536) and
+/// 2,048 in 6D (1.2× there, 1.6× at 16,384, ~2.3× at 65,536);
 /// rank two (`centered`, `symmetric`) from 16,384 in 3D (5× at 65,536).
 /// Past that the r^d factor loses to the vectorised direct sum (`centered`
 /// in 4D: 0.4× at 32,768), and past 6D nothing was measured. Rank three
@@ -687,8 +688,8 @@ pub fn dac_crossover(kind: L2Kind, weighted: bool, dim: usize) -> Option<usize> 
     match (kind_rank(kind, weighted), dim) {
         (1, 3) => Some(DAC_CROSSOVER_3D),
         (1, 4) => Some(DAC_CROSSOVER_4D),
-        (1, 5) => Some(4096),
-        (1, 6) => Some(8192),
+        (1, 5) => Some(2048),
+        (1, 6) => Some(2048),
         (2, 3) => Some(16384),
         _ => None,
     }
