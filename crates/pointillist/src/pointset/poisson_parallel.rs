@@ -386,10 +386,7 @@ fn conflicts_culled<const D: usize>(
     r2: f64,
     near: f64,
 ) -> bool {
-    for (&st, off) in lay.runs.iter().zip(run_offs) {
-        if !run_near(gaps, off, near) {
-            continue;
-        }
+    let test = |st: isize| -> bool {
         let base = (c as isize + st) as usize * D;
         let row = &grid[base..base + lay.run_len * D];
         let mut hit = false;
@@ -402,7 +399,26 @@ fn conflicts_culled<const D: usize>(
             // An empty cell holds NaN, whose distance compares false.
             hit |= s < r2;
         }
-        if hit {
+        hit
+    };
+    if lay.runs.len() <= 64 {
+        // The near runs as bits without a branch, visited in the same order
+        // (as in the first sweep of the resolution).
+        let mut near_runs = 0u64;
+        for (ri, off) in run_offs.iter().enumerate() {
+            near_runs |= u64::from(run_near(gaps, off, near)) << ri;
+        }
+        while near_runs != 0 {
+            let ri = near_runs.trailing_zeros() as usize;
+            near_runs &= near_runs - 1;
+            if test(lay.runs[ri]) {
+                return true;
+            }
+        }
+        return false;
+    }
+    for (&st, off) in lay.runs.iter().zip(run_offs) {
+        if run_near(gaps, off, near) && test(st) {
             return true;
         }
     }
@@ -1038,12 +1054,7 @@ macro_rules! run_body {
                             } else {
                                 [[0.0; CULL_WIDTH]; D]
                             };
-                            for (ri, (&st, ro)) in lay_ref.runs.iter().zip(run_offs_ref).enumerate()
-                            {
-                                // No cell of a far run is within the distance.
-                                if !run_near(&gaps, ro, near) {
-                                    continue;
-                                }
+                            let mut visit = |ri: usize, st: isize| {
                                 let n0 = (c as isize + st) as usize;
                                 // The usual run of 5 cells (reach 2) with a
                                 // constant length, which unrolls.
@@ -1068,11 +1079,37 @@ macro_rules! run_body {
                                 };
                                 hit_accepted |= acc;
                                 hit_undecided |= bits != 0;
-                                if rival_bits && bits != 0 {
+                                // Without a branch on bits (often mispredicted):
+                                // OR-ing no bits changes nothing.
+                                if rival_bits {
                                     let i = ri * w;
                                     dart.rivals[i / 64] |= bits << (i % 64);
                                     if i % 64 + w > 64 {
                                         dart.rivals[i / 64 + 1] |= bits >> (64 - i % 64);
+                                    }
+                                }
+                            };
+                            if lay_ref.runs.len() <= 64 {
+                                // The near runs as bits, found without a branch
+                                // (whether an edge run is near depends on the
+                                // dart's place in its cell, a branch the CPU
+                                // mispredicts), then visited in the same order.
+                                let mut near_runs = 0u64;
+                                for (ri, ro) in run_offs_ref.iter().enumerate() {
+                                    near_runs |= u64::from(run_near(&gaps, ro, near)) << ri;
+                                }
+                                while near_runs != 0 {
+                                    let ri = near_runs.trailing_zeros() as usize;
+                                    near_runs &= near_runs - 1;
+                                    visit(ri, lay_ref.runs[ri]);
+                                }
+                            } else {
+                                for (ri, (&st, ro)) in
+                                    lay_ref.runs.iter().zip(run_offs_ref).enumerate()
+                                {
+                                    // No cell of a far run is within the distance.
+                                    if run_near(&gaps, ro, near) {
+                                        visit(ri, st);
                                     }
                                 }
                             }
