@@ -478,7 +478,11 @@ class PoissonDisk(Sampler):
         per-cell seeded streams, accepted in a random priority order, on all
         cores with the same output on any thread count; it is nearly maximal
         (ρ ≈ 0.76 in 2D, 0.78 in 3D), and its default radius starts at
-        ρ = 0.75 (3D: 0.76), so the exact-n output keeps ρ ≥ 0.75.
+        ρ = 0.75 (3D: 0.76), so the exact-n output keeps ρ ≥ 0.75. With the
+        default radius a parallel run stops after the first round that holds
+        n points (its later rounds would only add points the random subset
+        drops), so that output is not saturated; explicit ``rho``/``radius``
+        and ``fill()`` run to saturation.
     candidates : int
         Bridson's k, annulus candidates per active point (30).
     max_failures : int
