@@ -528,9 +528,10 @@ fn covered_by<const D: usize>(lo: &[f64; D], pq: &[f64], sub: f64, q: usize, r2:
             m = if *f < m { *f } else { m };
         }
         least += m;
-        if least >= r2 {
-            return 0;
-        }
+    }
+    // One test after the axes (a branch per axis was often mispredicted).
+    if least >= r2 {
+        return 0;
     }
     corner_bits(&far, q, r2)
 }
@@ -803,12 +804,16 @@ macro_rules! run_body {
             .collect();
         // The block cells whose point may cover a sub-cell ([`may_cover`]),
         // for the coverage masks (skipping the others leaves the same bits).
-        let mask_block: Vec<isize> = lay
+        // Nearest cells first: the mask is the AND over the points, the same
+        // in any order, and the near points cover the most, so it reaches 0
+        // (where the scan stops) sooner.
+        let mut mask_block: Vec<isize> = lay
             .block
             .iter()
             .copied()
             .filter(|&dl| may_cover(&offsets_of(dl), side, sub, r2))
             .collect();
+        mask_block.sort_by_key(|&dl| offsets_of(dl).iter().map(|v| v * v).sum::<isize>());
         for row in block_rows.iter_mut() {
             row.retain(|(_, o)| may_cover(o, side, sub, r2));
         }
@@ -915,14 +920,25 @@ macro_rules! run_body {
                         }
                         if first_masked {
                             let mut m = full;
-                            for &dl in mask_block_ref {
-                                let n = (c as isize + dl) as usize;
-                                if born_ref[n] == 0 {
-                                    continue;
+                            // The block cells holding a point as bits, found
+                            // without a branch (whether a cell holds one is
+                            // random, a branch the CPU mispredicts), then
+                            // visited in the list order; the mask is the AND
+                            // over them, so stopping at 0 leaves the same bits.
+                            'chunks: for chunk in mask_block_ref.chunks(32) {
+                                let mut held = 0u64;
+                                for (i, &dl) in chunk.iter().enumerate() {
+                                    let n = (c as isize + dl) as usize;
+                                    held |= u64::from(born_ref[n] != 0) << i;
                                 }
-                                m &= !covered_by(&lo, &pts_ref[n * D..n * D + D], sub, q, r2);
-                                if m == 0 {
-                                    break;
+                                while held != 0 {
+                                    let i = held.trailing_zeros() as usize;
+                                    held &= held - 1;
+                                    let n = (c as isize + chunk[i]) as usize;
+                                    m &= !covered_by(&lo, &pts_ref[n * D..n * D + D], sub, q, r2);
+                                    if m == 0 {
+                                        break 'chunks;
+                                    }
                                 }
                             }
                             mk[off] = m;
