@@ -67,6 +67,7 @@ const ACCEPTED: u8 = 2;
 const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
 
 /// Sub-cells per axis for the coverage mask (q^d ≤ 64 bits).
+#[inline(always)]
 fn subdivisions(d: usize) -> usize {
     match d {
         1 => 8,
@@ -509,7 +510,9 @@ pub fn fill(
 /// Coverage bits of sub-cells of the cell at `lo` by the point `pq`: a
 /// sub-cell is covered when its farthest corner is within √r2 of `pq`.
 #[inline(always)]
-fn covered_by<const D: usize>(lo: &[f64; D], pq: &[f64], sub: f64, q: usize, r2: f64) -> u64 {
+fn covered_by<const D: usize>(lo: &[f64; D], pq: &[f64], sub: f64, r2: f64) -> u64 {
+    // The sub-cells per axis as a constant of D, so the loops below unroll.
+    let q = subdivisions(D);
     let mut far = [[0.0f64; 8]; D];
     // The sum of the per-axis minima bounds every sum below (fp addition is
     // monotonic and the sums are formed in the same order): a point that
@@ -879,7 +882,7 @@ macro_rules! run_body {
                                     for b in 1..D {
                                         lo[b] = ((un[b] + o[b]) as f64 - reach as f64) * side;
                                     }
-                                    mk[off] &= !covered_by(&lo, pq, sub, q, r2);
+                                    mk[off] &= !covered_by(&lo, pq, sub, r2);
                                 }
                             }
                         }
@@ -935,7 +938,7 @@ macro_rules! run_body {
                                     let i = held.trailing_zeros() as usize;
                                     held &= held - 1;
                                     let n = (c as isize + chunk[i]) as usize;
-                                    m &= !covered_by(&lo, &pts_ref[n * D..n * D + D], sub, q, r2);
+                                    m &= !covered_by(&lo, &pts_ref[n * D..n * D + D], sub, r2);
                                     if m == 0 {
                                         break 'chunks;
                                     }
