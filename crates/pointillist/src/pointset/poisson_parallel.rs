@@ -67,6 +67,7 @@ const ACCEPTED: u8 = 2;
 const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
 
 /// Sub-cells per axis for the coverage mask (q^d ≤ 64 bits).
+#[inline(always)]
 fn subdivisions(d: usize) -> usize {
     match d {
         1 => 8,
@@ -509,7 +510,9 @@ pub fn fill(
 /// Coverage bits of sub-cells of the cell at `lo` by the point `pq`: a
 /// sub-cell is covered when its farthest corner is within √r2 of `pq`.
 #[inline(always)]
-fn covered_by<const D: usize>(lo: &[f64; D], pq: &[f64], sub: f64, q: usize, r2: f64) -> u64 {
+fn covered_by<const D: usize>(lo: &[f64; D], pq: &[f64], sub: f64, r2: f64) -> u64 {
+    // The sub-cells per axis as a constant of D, so the loops below unroll.
+    let q = subdivisions(D);
     let mut far = [[0.0f64; 8]; D];
     // The sum of the per-axis minima bounds every sum below (fp addition is
     // monotonic and the sums are formed in the same order): a point that
@@ -528,9 +531,10 @@ fn covered_by<const D: usize>(lo: &[f64; D], pq: &[f64], sub: f64, q: usize, r2:
             m = if *f < m { *f } else { m };
         }
         least += m;
-        if least >= r2 {
-            return 0;
-        }
+    }
+    // One test after the axes (a branch per axis was often mispredicted).
+    if least >= r2 {
+        return 0;
     }
     corner_bits(&far, q, r2)
 }
@@ -803,12 +807,16 @@ macro_rules! run_body {
             .collect();
         // The block cells whose point may cover a sub-cell ([`may_cover`]),
         // for the coverage masks (skipping the others leaves the same bits).
-        let mask_block: Vec<isize> = lay
+        // Nearest cells first: the mask is the AND over the points, the same
+        // in any order, and the near points cover the most, so it reaches 0
+        // (where the scan stops) sooner.
+        let mut mask_block: Vec<isize> = lay
             .block
             .iter()
             .copied()
             .filter(|&dl| may_cover(&offsets_of(dl), side, sub, r2))
             .collect();
+        mask_block.sort_by_key(|&dl| offsets_of(dl).iter().map(|v| v * v).sum::<isize>());
         for row in block_rows.iter_mut() {
             row.retain(|(_, o)| may_cover(o, side, sub, r2));
         }
@@ -874,7 +882,7 @@ macro_rules! run_body {
                                     for b in 1..D {
                                         lo[b] = ((un[b] + o[b]) as f64 - reach as f64) * side;
                                     }
-                                    mk[off] &= !covered_by(&lo, pq, sub, q, r2);
+                                    mk[off] &= !covered_by(&lo, pq, sub, r2);
                                 }
                             }
                         }
@@ -915,14 +923,25 @@ macro_rules! run_body {
                         }
                         if first_masked {
                             let mut m = full;
-                            for &dl in mask_block_ref {
-                                let n = (c as isize + dl) as usize;
-                                if born_ref[n] == 0 {
-                                    continue;
+                            // The block cells holding a point as bits, found
+                            // without a branch (whether a cell holds one is
+                            // random, a branch the CPU mispredicts), then
+                            // visited in the list order; the mask is the AND
+                            // over them, so stopping at 0 leaves the same bits.
+                            'chunks: for chunk in mask_block_ref.chunks(32) {
+                                let mut held = 0u64;
+                                for (i, &dl) in chunk.iter().enumerate() {
+                                    let n = (c as isize + dl) as usize;
+                                    held |= u64::from(born_ref[n] != 0) << i;
                                 }
-                                m &= !covered_by(&lo, &pts_ref[n * D..n * D + D], sub, q, r2);
-                                if m == 0 {
-                                    break;
+                                while held != 0 {
+                                    let i = held.trailing_zeros() as usize;
+                                    held &= held - 1;
+                                    let n = (c as isize + chunk[i]) as usize;
+                                    m &= !covered_by(&lo, &pts_ref[n * D..n * D + D], sub, r2);
+                                    if m == 0 {
+                                        break 'chunks;
+                                    }
                                 }
                             }
                             mk[off] = m;
