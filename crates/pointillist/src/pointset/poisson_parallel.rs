@@ -303,24 +303,33 @@ fn conflicts<const D: usize>(
     x: &[f64; D],
     r2: f64,
 ) -> bool {
-    for &st in &lay.runs {
-        let base = (c as isize + st) as usize * D;
-        let row = &grid[base..base + lay.run_len * D];
-        let mut hit = false;
-        for q in row.chunks_exact(D) {
-            let mut s = 0.0;
-            for b in 0..D {
-                let t = x[b] - q[b];
-                s += t * t;
-            }
-            // An empty cell holds NaN, whose distance compares false.
-            hit |= s < r2;
+    lay.runs.iter().any(|&st| run_hits(lay, grid, c, st, x, r2))
+}
+
+/// Whether a point of `grid` in the run at offset `st` of cell `c`'s
+/// neighbour block is closer than √r2 to `x`.
+#[inline(always)]
+fn run_hits<const D: usize>(
+    lay: &Layout<D>,
+    grid: &[f64],
+    c: usize,
+    st: isize,
+    x: &[f64; D],
+    r2: f64,
+) -> bool {
+    let base = (c as isize + st) as usize * D;
+    let row = &grid[base..base + lay.run_len * D];
+    let mut hit = false;
+    for q in row.chunks_exact(D) {
+        let mut s = 0.0;
+        for b in 0..D {
+            let t = x[b] - q[b];
+            s += t * t;
         }
-        if hit {
-            return true;
-        }
+        // An empty cell holds NaN, whose distance compares false.
+        hit |= s < r2;
     }
-    false
+    hit
 }
 
 /// Most cells a side of the neighbour block may have for the run culling
@@ -387,24 +396,25 @@ fn conflicts_culled<const D: usize>(
     r2: f64,
     near: f64,
 ) -> bool {
-    let test = |st: isize| -> bool {
-        let base = (c as isize + st) as usize * D;
-        let row = &grid[base..base + lay.run_len * D];
-        let mut hit = false;
-        for q in row.chunks_exact(D) {
-            let mut s = 0.0;
-            for b in 0..D {
-                let t = x[b] - q[b];
-                s += t * t;
-            }
-            // An empty cell holds NaN, whose distance compares false.
-            hit |= s < r2;
-        }
-        hit
-    };
+    near_runs_until(lay, run_offs, gaps, near, |_, st| {
+        run_hits(lay, grid, c, st, x, r2)
+    })
+}
+
+/// Calls `f(index, offset)` on the runs of [`Layout::runs`] that may hold a
+/// point within √near of the dart ([`run_near`]), in their order, until it
+/// returns true; whether it did. Up to 64 runs, the near ones are found as
+/// bits without a branch (whether an edge run is near depends on the dart's
+/// place in its cell, a branch the CPU mispredicts), then visited.
+#[inline(always)]
+fn near_runs_until<const D: usize>(
+    lay: &Layout<D>,
+    run_offs: &[[u8; D]],
+    gaps: &[[f64; CULL_WIDTH]; D],
+    near: f64,
+    mut f: impl FnMut(usize, isize) -> bool,
+) -> bool {
     if lay.runs.len() <= 64 {
-        // The near runs as bits without a branch, visited in the same order
-        // (as in the first sweep of the resolution).
         let mut near_runs = 0u64;
         for (ri, off) in run_offs.iter().enumerate() {
             near_runs |= u64::from(run_near(gaps, off, near)) << ri;
@@ -412,14 +422,14 @@ fn conflicts_culled<const D: usize>(
         while near_runs != 0 {
             let ri = near_runs.trailing_zeros() as usize;
             near_runs &= near_runs - 1;
-            if test(lay.runs[ri]) {
+            if f(ri, lay.runs[ri]) {
                 return true;
             }
         }
         return false;
     }
-    for (&st, off) in lay.runs.iter().zip(run_offs) {
-        if run_near(gaps, off, near) && test(st) {
+    for (ri, (&st, off)) in lay.runs.iter().zip(run_offs).enumerate() {
+        if run_near(gaps, off, near) && f(ri, st) {
             return true;
         }
     }
@@ -1108,30 +1118,11 @@ macro_rules! run_body {
                                     }
                                 }
                             };
-                            if lay_ref.runs.len() <= 64 {
-                                // The near runs as bits, found without a branch
-                                // (whether an edge run is near depends on the
-                                // dart's place in its cell, a branch the CPU
-                                // mispredicts), then visited in the same order.
-                                let mut near_runs = 0u64;
-                                for (ri, ro) in run_offs_ref.iter().enumerate() {
-                                    near_runs |= u64::from(run_near(&gaps, ro, near)) << ri;
-                                }
-                                while near_runs != 0 {
-                                    let ri = near_runs.trailing_zeros() as usize;
-                                    near_runs &= near_runs - 1;
-                                    visit(ri, lay_ref.runs[ri]);
-                                }
-                            } else {
-                                for (ri, (&st, ro)) in
-                                    lay_ref.runs.iter().zip(run_offs_ref).enumerate()
-                                {
-                                    // No cell of a far run is within the distance.
-                                    if run_near(&gaps, ro, near) {
-                                        visit(ri, st);
-                                    }
-                                }
-                            }
+                            // No cell of a far run is within the distance.
+                            near_runs_until(lay_ref, run_offs_ref, &gaps, near, |ri, st| {
+                                visit(ri, st);
+                                false
+                            });
                             nk[off] = if hit_accepted {
                                 NONE
                             } else if hit_undecided {
